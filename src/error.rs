@@ -130,6 +130,22 @@ pub enum Error {
         /// What is wrong.
         reason: String,
     },
+    /// A grasp database could not be opened, read or written.
+    #[error("database {path}: {reason}")]
+    Database {
+        /// The database file.
+        path: PathBuf,
+        /// What went wrong.
+        reason: String,
+    },
+    /// A `--where` filter does not parse or names an unknown column.
+    #[error("filter '{filter}': {reason}")]
+    Filter {
+        /// The filter text.
+        filter: String,
+        /// What is wrong, with the position.
+        reason: String,
+    },
 }
 
 /// Check that `value` is finite, naming it otherwise.

@@ -19,6 +19,7 @@
 
 pub mod benchmarks;
 pub mod contact;
+pub mod db;
 pub mod error;
 pub mod grasp;
 pub mod hand;

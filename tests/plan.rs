@@ -126,6 +126,7 @@ fn plan_command_table_json_and_errors() {
             "8",
             "--format",
             "json",
+            "--no-db",
         ])
         .output()
         .unwrap();
@@ -142,13 +143,27 @@ fn plan_command_table_json_and_errors() {
     assert!(
         g["quality_input"]["contacts"].is_array()
             && g["metrics"].is_array()
-            && g["dofs_deg"].is_object()
+            && g["dofs"].as_array().unwrap().len() == v["dof_names"].as_array().unwrap().len()
     );
     for args in [
-        vec!["plan", "--object", "teapot"],
-        vec!["plan", "--objectives", "beauty"],
-        vec!["plan", "--particles", "0"],
-        vec!["plan", "--algorithm", "nsga2", "--iterations", "1"],
+        vec!["plan", "--no-db", "--object", "teapot"],
+        vec!["plan", "--no-db", "--objectives", "beauty"],
+        vec!["plan", "--no-db", "--particles", "0"],
+        vec![
+            "plan",
+            "--no-db",
+            "--algorithm",
+            "nsga2",
+            "--iterations",
+            "1",
+        ],
+        vec![
+            "plan",
+            "--db",
+            "/nonexistent-folder/grasps.db",
+            "--iterations",
+            "1",
+        ],
     ] {
         let out = Command::new(exe).args(&args).output().unwrap();
         assert_eq!(out.status.code(), Some(2), "{args:?}");

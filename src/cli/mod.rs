@@ -12,6 +12,7 @@ macro_rules! outln {
 }
 
 mod bench;
+mod db;
 mod hand;
 mod object;
 mod plan;
@@ -41,6 +42,9 @@ enum Command {
     Quality(quality::QualityArgs),
     /// Plan grasps with a particle swarm and print the archive (the Pareto front).
     Plan(plan::PlanArgs),
+    /// Grasp databases: runs, grasps, show, export, merge, stats.
+    #[command(subcommand)]
+    Db(db::DbCommand),
 }
 
 /// Parse the command line and run it.
@@ -52,6 +56,7 @@ pub fn run() -> anyhow::Result<()> {
         Command::Bench(a) => bench::run(a),
         Command::Quality(a) => quality::run(a),
         Command::Plan(a) => plan::run(a),
+        Command::Db(c) => db::run(c),
     }
 }
 

@@ -2,14 +2,14 @@
 
 use anyhow::{bail, Context as _, Result};
 use clap::Args;
-use graspswarm::grasp::{ContactMode, Grasp, GraspProblem, GraspSettings, WristMode};
+use graspswarm::db::{Database, GraspRecord, HandRecord, HistoryRow, ObjectRecord, RunRecord};
+use graspswarm::grasp::{ContactMode, GraspProblem, GraspSettings, WristMode};
 use graspswarm::math::{UnitVec3, Vec3};
 use graspswarm::mopso::{run_named, Driver, Solution, Termination, ALGORITHMS};
-use graspswarm::quality::input::ContactsFile;
-use graspswarm::quality::{metric_by_name, metric_names, Status, TaskSet};
+use graspswarm::quality::{metric_by_name, metric_names, Direction, TaskSet};
 use serde_json::json;
 
-#[derive(Args, Debug)]
+#[derive(Args, Debug, serde::Serialize)]
 pub struct PlanArgs {
     /// Hand: `human` or a hand file (.toml).
     #[arg(long, default_value = "human")]
@@ -62,6 +62,16 @@ pub struct PlanArgs {
     /// Output format.
     #[arg(long, default_value = "table", value_parser = ["table", "json"])]
     format: String,
+    /// Store the run, its history and its grasps in this database file.
+    #[arg(long, default_value = "grasps.db")]
+    db: std::path::PathBuf,
+    /// Do not store anything in a database.
+    #[arg(long)]
+    no_db: bool,
+    /// Hypervolume reference point for the stored history, one value per objective
+    /// (default: 1 for stability, 10 m|g| for mngf, 0 for negated higher-is-better metrics).
+    #[arg(long, allow_hyphen_values = true)]
+    reference: Option<String>,
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
@@ -94,7 +104,91 @@ impl graspswarm::mopso::Observer for Progress {
     }
 }
 
-fn run_alg(p: &GraspProblem, args: &PlanArgs) -> Result<Vec<Solution>> {
+/// Writes the convergence history of a run to the database as it goes.
+struct Recorder<'a> {
+    db: &'a mut Database,
+    run: i64,
+    problem: &'a GraspProblem,
+    ws: graspswarm::grasp::Workspace,
+    reference: Option<Vec<f64>>,
+    error: Option<graspswarm::Error>,
+}
+
+impl graspswarm::mopso::Observer for Recorder<'_> {
+    fn observe(&mut self, p: &graspswarm::mopso::Progress, front: &[Solution]) {
+        if self.error.is_some() {
+            return;
+        }
+        let row = history_row(
+            self.problem,
+            &mut self.ws,
+            self.reference.as_deref(),
+            p,
+            front,
+        );
+        if let Err(e) = self.db.add_history(self.run, &row) {
+            self.error = Some(e);
+        }
+    }
+}
+
+/// One history row: archive size, feasible count, best values, hypervolume, and the best grasp
+/// by the first objective (the snapshot the paper's figures show).
+fn history_row(
+    problem: &GraspProblem,
+    ws: &mut graspswarm::grasp::Workspace,
+    reference: Option<&[f64]>,
+    p: &graspswarm::mopso::Progress,
+    front: &[Solution],
+) -> HistoryRow {
+    let feasible: Vec<&Solution> = front.iter().filter(|s| s.is_feasible()).collect();
+    let m = graspswarm::mopso::Problem::num_objectives(problem);
+    let best: Vec<f64> = if feasible.is_empty() {
+        Vec::new()
+    } else {
+        (0..m)
+            .map(|k| {
+                feasible
+                    .iter()
+                    .map(|s| s.f[k])
+                    .fold(f64::INFINITY, f64::min)
+            })
+            .collect()
+    };
+    let hypervolume = reference.map(|r| {
+        let pts: Vec<Vec<f64>> = feasible
+            .iter()
+            .filter(|s| s.f.iter().zip(r).all(|(a, b)| a < b))
+            .map(|s| s.f.clone())
+            .collect();
+        graspswarm::mopso::indicators::hypervolume(&pts, r)
+    });
+    let mut order: Vec<&Solution> = front.iter().collect();
+    order.sort_by(|a, b| {
+        a.cv.total_cmp(&b.cv)
+            .then_with(|| a.f[0].total_cmp(&b.f[0]))
+    });
+    let snapshot = order
+        .first()
+        .filter(|s| s.is_feasible())
+        .map(|s| GraspRecord::brief(problem, &problem.grasp(&s.x, ws), 0));
+    HistoryRow {
+        iteration: p.iteration,
+        evaluations: p.evaluations,
+        archive_size: front.len(),
+        feasible: feasible.len(),
+        hypervolume,
+        best,
+        front: order.iter().map(|s| s.f.clone()).collect(),
+        snapshot,
+    }
+}
+
+fn run_alg(
+    p: &GraspProblem,
+    args: &PlanArgs,
+    recorder: Option<&mut Recorder<'_>>,
+) -> Result<graspswarm::mopso::RunResult> {
     use std::io::IsTerminal;
     let threads = args
         .threads
@@ -119,24 +213,63 @@ fn run_alg(p: &GraspProblem, args: &PlanArgs) -> Result<Vec<Solution>> {
         enabled: !args.quiet && std::io::stderr().is_terminal(),
     };
     let size = args.particles;
-    let r = run_named(
-        &args.algorithm,
-        size,
-        100,
-        &d,
-        p,
-        args.seed,
-        &mut [&mut progress],
-    );
+    let r = match recorder {
+        Some(rec) => run_named(
+            &args.algorithm,
+            size,
+            100,
+            &d,
+            p,
+            args.seed,
+            &mut [&mut progress, rec],
+        ),
+        None => run_named(
+            &args.algorithm,
+            size,
+            100,
+            &d,
+            p,
+            args.seed,
+            &mut [&mut progress],
+        ),
+    };
     progress.bar.finish_and_clear();
-    let r = r.with_context(|| {
+    r.with_context(|| {
         format!(
             "unknown algorithm '{}' (known: {})",
             args.algorithm,
             ALGORITHMS.join(", ")
         )
-    })?;
-    Ok(r.archive)
+    })
+}
+
+/// The default hypervolume reference of an objective, if it has a natural one.
+fn default_reference(name: &str, problem: &GraspProblem) -> Option<f64> {
+    let ctx = problem.context();
+    match name {
+        "stability" => Some(1.0),
+        "mngf" => Some(10.0 * ctx.mass * ctx.gravity.norm()),
+        _ => match metric_by_name(name)?.direction() {
+            Direction::Higher => Some(0.0),
+            Direction::Lower => None,
+        },
+    }
+}
+
+/// The command line, shell-quoted where needed.
+fn command_line() -> String {
+    std::env::args()
+        .map(|a| {
+            if a.is_empty()
+                || a.contains(|c: char| c.is_whitespace() || "'\"$\\;&|<>*?".contains(c))
+            {
+                format!("'{}'", a.replace('\'', "'\\''"))
+            } else {
+                a
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
 }
 
 pub fn run(args: PlanArgs) -> Result<()> {
@@ -159,6 +292,13 @@ pub fn run(args: PlanArgs) -> Result<()> {
                 metric_names().join(", ")
             );
         }
+    }
+    if !graspswarm::mopso::ALGORITHMS.contains(&args.algorithm.as_str()) {
+        bail!(
+            "unknown algorithm '{}' (known: {})",
+            args.algorithm,
+            ALGORITHMS.join(", ")
+        );
     }
     let Some(tasks) = TaskSet::parse(&args.tasks) else {
         bail!(
@@ -187,18 +327,89 @@ pub fn run(args: PlanArgs) -> Result<()> {
         tasks,
         ..Default::default()
     };
+    let hand_record =
+        HandRecord::from_hand(&hand, (args.hand != "human").then_some(args.hand.as_str()));
+    let object_record = ObjectRecord::from_object(&object, args.object_scale)?;
     let problem = GraspProblem::new(hand, object, settings)?;
+    let reference: Option<Vec<f64>> = match &args.reference {
+        Some(r) => {
+            let r = super::parse_list(r, "--reference")?;
+            if r.len() != objectives.len() {
+                bail!(
+                    "--reference needs {} values, one per objective",
+                    objectives.len()
+                );
+            }
+            Some(r)
+        }
+        None => objectives
+            .iter()
+            .map(|o| default_reference(o, &problem))
+            .collect(),
+    };
+    // Open the database before planning, so a bad path fails at once and loses nothing.
+    let mut db = if args.no_db {
+        None
+    } else {
+        Some(Database::open(&args.db)?)
+    };
+    let run_id = match db.as_mut() {
+        Some(db) => Some(db.begin_run(
+            &RunRecord {
+                version: env!("CARGO_PKG_VERSION").into(),
+                command: command_line(),
+                config: serde_json::to_string(&args)?,
+                seed: args.seed,
+                algorithm: args.algorithm.clone(),
+                particles: args.particles,
+                iterations: args.iterations,
+                objectives: objectives.clone(),
+                reference: reference.clone(),
+            },
+            &hand_record,
+            &object_record,
+        )?),
+        None => None,
+    };
     let t = std::time::Instant::now();
-    let archive = run_alg(&problem, &args)?;
+    let result = match (db.as_mut(), run_id) {
+        (Some(db), Some(run)) => {
+            use graspswarm::mopso::Problem;
+            let mut rec = Recorder {
+                db,
+                run,
+                problem: &problem,
+                ws: problem.new_workspace(),
+                reference: reference.clone(),
+                error: None,
+            };
+            let r = run_alg(&problem, &args, Some(&mut rec));
+            match (r, rec.error.take()) {
+                (Ok(r), None) => Ok(r),
+                (Ok(_), Some(e)) => Err(anyhow::Error::from(e).context("storing the history")),
+                (Err(e), _) => Err(e),
+            }
+        }
+        _ => run_alg(&problem, &args, None),
+    };
+    let result = match result {
+        Ok(r) => r,
+        Err(e) => {
+            if let (Some(db), Some(run)) = (db.as_mut(), run_id) {
+                let _ = db.fail_run(run, &super::one_line(&e));
+            }
+            return Err(e);
+        }
+    };
     let seconds = t.elapsed().as_secs_f64();
-    use graspswarm::mopso::Problem;
-    let mut ws = problem.new_workspace();
-    let mut grasps: Vec<Grasp> = archive
-        .iter()
-        .map(|s| problem.grasp(&s.x, &mut ws))
-        .collect();
-    grasps.sort_by(|a, b| a.objectives[0].total_cmp(&b.objectives[0]));
-    let feasible = grasps.iter().filter(|g| g.violation <= 0.0).count();
+    let records = archive_records(&problem, &result.archive);
+    let stored = match (db.as_mut(), run_id) {
+        (Some(db), Some(run)) => {
+            Some(db.finish_run(run, &records, result.progress.evaluations, seconds)?)
+        }
+        _ => None,
+    };
+    let feasible = records.iter().filter(|g| g.feasible).count();
     let mut out = String::new();
     if args.format == "table" {
         outln!(
@@ -207,7 +418,7 @@ pub fn run(args: PlanArgs) -> Result<()> {
             problem.hand().name(),
             problem.object().name(),
             args.algorithm,
-            grasps.len(),
+            records.len(),
             feasible,
             seconds
         );
@@ -220,36 +431,40 @@ pub fn run(args: PlanArgs) -> Result<()> {
             "contacts",
             "violation"
         );
-        for (i, g) in grasps.iter().enumerate() {
-            let vals: Vec<String> = g
-                .metrics
+        for (i, g) in records.iter().enumerate() {
+            let vals: Vec<String> = objectives
                 .iter()
-                .map(|m| {
-                    m.value
+                .map(|o| {
+                    g.metric(o)
                         .map_or(format!("{:>12}", "-"), |v| format!("{v:>12.6}"))
                 })
-                .collect();
-            let fingers: Vec<&str> = g
-                .contacts
-                .iter()
-                .map(|c| problem.hand().fingers()[c.finger].name.as_str())
                 .collect();
             outln!(
                 out,
                 "{:>4} {} {:>9} {:>9.2e}  {}",
                 i,
                 vals.join(" "),
-                g.contacts.len(),
+                g.quality_input.contacts.len(),
                 g.violation,
-                fingers.join(",")
+                g.fingers.join(",")
+            );
+        }
+        if let (Some(s), Some(run)) = (stored, run_id) {
+            outln!(
+                out,
+                "stored as run {run} in {} ({} new grasps, {} already there)",
+                args.db.display(),
+                s.new,
+                s.grasps - s.new
             );
         }
     }
     let doc = json!({
         "tool": "graspswarm", "version": env!("CARGO_PKG_VERSION"), "seed": args.seed,
         "hand": problem.hand().name(), "object": problem.object().name(), "algorithm": args.algorithm,
-        "objectives": objectives, "seconds": seconds,
-        "grasps": grasps.iter().map(|g| grasp_json(&problem, g)).collect::<Vec<_>>(),
+        "objectives": objectives, "seconds": seconds, "evaluations": result.progress.evaluations,
+        "dof_names": hand_record.dof_names, "run": run_id,
+        "grasps": records,
     });
     if args.format == "json" {
         outln!(out, "{}", serde_json::to_string_pretty(&doc)?);
@@ -264,33 +479,26 @@ pub fn run(args: PlanArgs) -> Result<()> {
     super::emit(&out)
 }
 
-fn status_name(s: Status) -> &'static str {
-    match s {
-        Status::Ok => "ok",
-        Status::NotForceClosure => "not_force_closure",
-        Status::Infeasible => "infeasible",
-        Status::Inaccurate => "inaccurate",
-        Status::NotApplicable => "not_applicable",
-    }
-}
-
-fn grasp_json(p: &GraspProblem, g: &Grasp) -> serde_json::Value {
-    let names: Vec<&str> = p.hand().dofs().iter().map(|d| d.name.as_str()).collect();
-    let all: Vec<serde_json::Value> = metric_names()
-        .iter()
-        .filter_map(|n| metric_by_name(n))
-        .map(|m| {
-            let v = m.evaluate(&g.contacts, p.context());
-            json!({"metric": m.name(), "value": v.value, "status": status_name(v.status)})
-        })
+/// Full records of the final archive (every metric, in parallel), sorted by the first
+/// objective, with Pareto ranks.
+fn archive_records(problem: &GraspProblem, archive: &[Solution]) -> Vec<GraspRecord> {
+    use graspswarm::mopso::Problem;
+    use rayon::prelude::*;
+    let f: Vec<Vec<f64>> = archive.iter().map(|s| s.f.clone()).collect();
+    let cv: Vec<f64> = archive.iter().map(|s| s.cv).collect();
+    let ranks = graspswarm::db::record::pareto_ranks(&f, &cv);
+    let mut records: Vec<GraspRecord> = archive
+        .par_iter()
+        .zip(ranks.par_iter())
+        .map_init(
+            || problem.new_workspace(),
+            |ws, (s, r)| GraspRecord::full(problem, &problem.grasp(&s.x, ws), *r),
+        )
         .collect();
-    let (r, pi, y) = g.wrist.rotation.euler_angles();
-    json!({
-        "dofs_deg": names.iter().zip(&g.dofs).map(|(n, v)| (n.to_string(), json!(v.to_degrees()))).collect::<serde_json::Map<_, _>>(),
-        "wrist": {"xyz": [g.wrist.translation.x, g.wrist.translation.y, g.wrist.translation.z], "rpy_deg": [r.to_degrees(), pi.to_degrees(), y.to_degrees()]},
-        "objectives": g.objectives, "violation": g.violation, "feasible": g.violation <= 0.0,
-        "fingers": g.contacts.iter().map(|c| p.hand().fingers()[c.finger].name.clone()).collect::<Vec<_>>(),
-        "quality_input": ContactsFile::from_contacts(&g.contacts, p.context()),
-        "metrics": all,
-    })
+    records.sort_by(|a, b| {
+        a.violation
+            .total_cmp(&b.violation)
+            .then_with(|| a.objectives[0].total_cmp(&b.objectives[0]))
+    });
+    records
 }

@@ -1,0 +1,307 @@
+//! Writing: hands, objects, runs, history, grasps and their metrics.
+
+use super::record::{GraspRecord, HandRecord, HistoryRow, ObjectRecord, RunRecord};
+use super::{schema, Database};
+use crate::error::Result;
+use rusqlite::{params, OptionalExtension, Transaction};
+use std::collections::HashMap;
+
+/// What storing a run's grasps did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct StoreSummary {
+    /// Grasps offered.
+    pub grasps: usize,
+    /// Grasps stored (the others were near-duplicates of stored ones).
+    pub new: usize,
+}
+
+/// This host's name, where the system tells it.
+pub(crate) fn host() -> Option<String> {
+    std::fs::read_to_string("/proc/sys/kernel/hostname")
+        .ok()
+        .map(|s| s.trim().to_string())
+        .filter(|s| !s.is_empty())
+}
+
+/// Whether a process of this host exists (Linux `/proc`; elsewhere assumed alive).
+pub(crate) fn process_alive(pid: i64) -> bool {
+    if !std::path::Path::new("/proc/self").exists() {
+        return true;
+    }
+    std::path::Path::new(&format!("/proc/{pid}")).exists()
+}
+
+/// Metric names must be plain identifiers: they become view columns.
+fn valid_metric_name(n: &str) -> bool {
+    !n.is_empty()
+        && n.chars()
+            .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '-' || c == '_')
+}
+
+/// Insert missing metric kinds (rebuilding `grasp_view` when one is added).
+pub(crate) fn ensure_kinds<S: AsRef<str>>(
+    tx: &Transaction<'_>,
+    names: &[S],
+    cache: &mut HashMap<String, i64>,
+) -> rusqlite::Result<bool> {
+    let mut added = false;
+    for n in names {
+        let n = n.as_ref();
+        if cache.contains_key(n) {
+            continue;
+        }
+        if !valid_metric_name(n) {
+            return Err(rusqlite::Error::InvalidParameterName(format!(
+                "metric name '{n}' (expected lower-case letters, digits, '-' and '_')"
+            )));
+        }
+        let id: Option<i64> = tx
+            .query_row("SELECT id FROM metric_kinds WHERE name = ?1", [n], |r| {
+                r.get(0)
+            })
+            .optional()?;
+        let id = match id {
+            Some(id) => id,
+            None => {
+                tx.execute("INSERT INTO metric_kinds(name) VALUES (?1)", [n])?;
+                added = true;
+                tx.last_insert_rowid()
+            }
+        };
+        cache.insert(n.to_string(), id);
+    }
+    let view_exists: i64 = tx.query_row(
+        "SELECT count(*) FROM sqlite_master WHERE type = 'view' AND name = 'grasp_view'",
+        [],
+        |r| r.get(0),
+    )?;
+    if added || view_exists == 0 {
+        let mut st = tx.prepare("SELECT id, name FROM metric_kinds ORDER BY id")?;
+        let kinds: Vec<(i64, String)> = st
+            .query_map([], |r| Ok((r.get(0)?, r.get(1)?)))?
+            .collect::<rusqlite::Result<_>>()?;
+        tx.execute_batch(&schema::grasp_view_sql(&kinds))?;
+    }
+    Ok(added)
+}
+
+fn json<T: serde::Serialize>(v: &T) -> String {
+    // Serialising plain records cannot fail.
+    serde_json::to_string(v).unwrap_or_else(|_| "null".into())
+}
+
+pub(crate) fn upsert_hand(tx: &Transaction<'_>, h: &HandRecord) -> rusqlite::Result<i64> {
+    tx.execute(
+        "INSERT INTO hands(hash, name, source, dof_names, fingers, description)
+         VALUES (?1, ?2, ?3, ?4, ?5, ?6) ON CONFLICT(hash) DO NOTHING",
+        params![
+            h.hash,
+            h.name,
+            h.source,
+            json(&h.dof_names),
+            h.fingers as i64,
+            h.description
+        ],
+    )?;
+    tx.query_row("SELECT id FROM hands WHERE hash = ?1", [&h.hash], |r| {
+        r.get(0)
+    })
+}
+
+pub(crate) fn upsert_object(tx: &Transaction<'_>, o: &ObjectRecord) -> rusqlite::Result<i64> {
+    tx.execute(
+        "INSERT INTO objects(hash, name, source, kind, scale, size_x, size_y, size_z, volume, mass, mu, torque_scale)
+         VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12) ON CONFLICT(hash) DO NOTHING",
+        params![
+            o.hash, o.name, o.source, o.kind, o.scale, o.size[0], o.size[1], o.size[2], o.volume,
+            o.mass, o.mu, o.torque_scale
+        ],
+    )?;
+    tx.query_row("SELECT id FROM objects WHERE hash = ?1", [&o.hash], |r| {
+        r.get(0)
+    })
+}
+
+/// Insert grasps (and their metrics) for a run; near-duplicates of stored grasps of the same
+/// hand and object are skipped. Returns how many were new.
+pub(crate) fn insert_grasps(
+    tx: &Transaction<'_>,
+    run: i64,
+    hand: i64,
+    object: i64,
+    grasps: &[GraspRecord],
+    kinds: &mut HashMap<String, i64>,
+) -> rusqlite::Result<usize> {
+    let mut names: Vec<&str> = Vec::new();
+    for g in grasps {
+        for m in &g.metrics {
+            if !kinds.contains_key(&m.metric) && !names.contains(&m.metric.as_str()) {
+                names.push(&m.metric);
+            }
+        }
+    }
+    ensure_kinds(tx, &names, kinds)?;
+    let mut ins = tx.prepare_cached(
+        "INSERT INTO grasps(run_id, hand_id, object_id, config_key, dofs, wrist, contacts, n_contacts,
+                            fingers, feasible, violation, objectives, pareto_rank)
+         VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13)
+         ON CONFLICT(hand_id, object_id, config_key) DO NOTHING",
+    )?;
+    let mut met = tx.prepare_cached(
+        "INSERT INTO metrics(grasp_id, metric_id, value, status) VALUES (?1, ?2, ?3, ?4)",
+    )?;
+    let mut new = 0;
+    for g in grasps {
+        let n = ins.execute(params![
+            run,
+            hand,
+            object,
+            g.config_key(),
+            json(&g.dofs),
+            json(&g.wrist),
+            json(&g.quality_input),
+            g.quality_input.contacts.len() as i64,
+            g.fingers.join(","),
+            g.feasible,
+            g.violation,
+            json(&g.objectives),
+            g.pareto_rank as i64
+        ])?;
+        if n == 0 {
+            continue;
+        }
+        new += 1;
+        let id = tx.last_insert_rowid();
+        for m in &g.metrics {
+            let kind = kinds.get(&m.metric).copied().unwrap_or_default();
+            met.execute(params![
+                id,
+                kind,
+                m.value.filter(|v| v.is_finite()),
+                m.status
+            ])?;
+        }
+    }
+    Ok(new)
+}
+
+impl Database {
+    fn write<T>(
+        &mut self,
+        f: impl FnOnce(&Transaction<'_>, &mut HashMap<String, i64>) -> rusqlite::Result<T>,
+    ) -> Result<T> {
+        let path = self.path.clone();
+        let mut kinds = self.kinds.clone();
+        let tx = self
+            .conn
+            .transaction_with_behavior(rusqlite::TransactionBehavior::Immediate)
+            .map_err(|e| super::db_err(&path, e))?;
+        let out = f(&tx, &mut kinds).map_err(|e| super::db_err(&path, e))?;
+        tx.commit().map_err(|e| super::db_err(&path, e))?;
+        self.kinds = kinds;
+        Ok(out)
+    }
+
+    /// Record a run as started (status `running`), with its hand and object; returns its id.
+    pub fn begin_run(
+        &mut self,
+        run: &RunRecord,
+        hand: &HandRecord,
+        object: &ObjectRecord,
+    ) -> Result<i64> {
+        let host = host();
+        self.write(|tx, _| {
+            let h = upsert_hand(tx, hand)?;
+            let o = upsert_object(tx, object)?;
+            tx.execute(
+                "INSERT INTO runs(version, command, config, seed, algorithm, particles, iterations,
+                                  objectives, reference, hand_id, object_id, status, host, pid)
+                 VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, 'running', ?12, ?13)",
+                params![
+                    run.version,
+                    run.command,
+                    run.config,
+                    run.seed as i64,
+                    run.algorithm,
+                    run.particles as i64,
+                    run.iterations as i64,
+                    json(&run.objectives),
+                    run.reference.as_ref().map(json),
+                    h,
+                    o,
+                    host,
+                    i64::from(std::process::id())
+                ],
+            )?;
+            Ok(tx.last_insert_rowid())
+        })
+    }
+
+    /// Append one history row to a running run (its own transaction).
+    pub fn add_history(&mut self, run: i64, row: &HistoryRow) -> Result<()> {
+        self.write(|tx, _| {
+            tx.execute(
+                "INSERT OR REPLACE INTO history(run_id, iteration, evaluations, archive_size, feasible,
+                                               hypervolume, best, front, snapshot)
+                 VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)",
+                params![
+                    run,
+                    row.iteration as i64,
+                    row.evaluations as i64,
+                    row.archive_size as i64,
+                    row.feasible as i64,
+                    row.hypervolume.filter(|v| v.is_finite()),
+                    json(&row.best),
+                    json(&row.front),
+                    row.snapshot.as_ref().map(json)
+                ],
+            )?;
+            Ok(())
+        })
+    }
+
+    /// Store a run's final archive and mark it `done`, in one transaction.
+    pub fn finish_run(
+        &mut self,
+        run: i64,
+        grasps: &[GraspRecord],
+        evaluations: usize,
+        seconds: f64,
+    ) -> Result<StoreSummary> {
+        self.write(|tx, kinds| {
+            let (hand, object): (i64, i64) = tx.query_row(
+                "SELECT hand_id, object_id FROM runs WHERE id = ?1",
+                [run],
+                |r| Ok((r.get(0)?, r.get(1)?)),
+            )?;
+            let new = insert_grasps(tx, run, hand, object, grasps, kinds)?;
+            tx.execute(
+                "UPDATE runs SET status = 'done', finished = strftime('%Y-%m-%dT%H:%M:%fZ', 'now'),
+                 evaluations = ?2, seconds = ?3, grasps = ?4, new_grasps = ?5 WHERE id = ?1",
+                params![
+                    run,
+                    evaluations as i64,
+                    seconds,
+                    grasps.len() as i64,
+                    new as i64
+                ],
+            )?;
+            Ok(StoreSummary {
+                grasps: grasps.len(),
+                new,
+            })
+        })
+    }
+
+    /// Mark a run `failed` with the reason.
+    pub fn fail_run(&mut self, run: i64, error: &str) -> Result<()> {
+        self.write(|tx, _| {
+            tx.execute(
+                "UPDATE runs SET status = 'failed', finished = strftime('%Y-%m-%dT%H:%M:%fZ', 'now'),
+                 error = ?2 WHERE id = ?1",
+                params![run, error],
+            )?;
+            Ok(())
+        })
+    }
+}

@@ -1,0 +1,559 @@
+//! The grasp database: round trips, near-duplicates, filters against a brute-force
+//! evaluation, merge and export, refusal of foreign or newer files (left untouched), a writer
+//! killed with SIGKILL, and two writers at once.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use graspswarm::db::{Database, GraspQuery};
+use graspswarm::quality::input::ContactsFile;
+use graspswarm::quality::metric_by_name;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+
+fn exe() -> &'static str {
+    env!("CARGO_BIN_EXE_graspswarm")
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("graspswarm-db-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn plan(db: &Path, extra: &[&str]) -> std::process::Output {
+    let mut args = vec![
+        "plan",
+        "--db",
+        db.to_str().unwrap(),
+        "--threads",
+        "1",
+        "--quiet",
+    ];
+    for (flag, default) in [("--particles", "20"), ("--iterations", "4")] {
+        if !extra.contains(&flag) {
+            args.extend([flag, default]);
+        }
+    }
+    args.extend_from_slice(extra);
+    let out = Command::new(exe()).args(&args).output().unwrap();
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
+fn bytes(p: &Path) -> Vec<u8> {
+    std::fs::read(p).unwrap()
+}
+
+#[test]
+fn a_run_is_stored_whole_and_reads_back() {
+    let d = tmp("roundtrip");
+    let f = d.join("g.db");
+    let out = plan(&f, &["--out", d.join("plan.json").to_str().unwrap()]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("stored as run 1 in"), "{text}");
+    let db = Database::open_read_only(&f).unwrap();
+    assert_eq!(db.integrity_check().unwrap(), "ok");
+    let runs = db.runs().unwrap();
+    assert_eq!(runs.len(), 1);
+    let r = &runs[0];
+    assert_eq!(
+        (r.status.as_str(), r.hand.as_str(), r.object.as_str()),
+        ("done", "human", "sphere")
+    );
+    assert_eq!(r.evaluations, Some(20 * 5));
+    assert!(r.command.contains("plan") && r.config.contains("\"particles\":20"));
+    // History: one row per iteration (0..=4), evaluations growing by the swarm size.
+    let h = db.history(1).unwrap();
+    assert_eq!(h.len(), 5);
+    for (i, row) in h.iter().enumerate() {
+        assert_eq!((row.iteration, row.evaluations), (i, 20 * (i + 1)));
+        assert_eq!(row.front.len(), row.archive_size);
+    }
+    // The stored grasps are exactly the plan's JSON grasps, metrics included.
+    let plan_json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("plan.json")).unwrap()).unwrap();
+    let planned = plan_json["grasps"].as_array().unwrap();
+    let stored = db.grasp_records(&GraspQuery::default()).unwrap();
+    assert_eq!(stored.len(), planned.len());
+    assert_eq!(r.grasps, Some(planned.len() as i64));
+    for (s, p) in stored.iter().zip(planned) {
+        let p: graspswarm::db::GraspRecord = serde_json::from_value(p.clone()).unwrap();
+        assert_eq!(s.dofs, p.dofs);
+        assert_eq!(s.wrist, p.wrist);
+        assert_eq!(s.quality_input, p.quality_input);
+        assert_eq!(s.metrics, p.metrics);
+        assert_eq!(s.feasible, p.feasible);
+    }
+    // Recomputing every metric from a stored grasp's contacts gives the stored values.
+    for g in &stored {
+        let text = serde_json::to_string(&g.quality_input).unwrap();
+        let (contacts, ctx) = ContactsFile::parse(&text).unwrap().resolve().unwrap();
+        for m in &g.metrics {
+            let v = metric_by_name(&m.metric).unwrap().evaluate(&contacts, &ctx);
+            match (v.value, m.value) {
+                (Some(a), Some(b)) => {
+                    assert!((a - b).abs() <= 1e-9 * b.abs().max(1.0), "{}", m.metric)
+                }
+                (a, b) => assert_eq!(a, b, "{}", m.metric),
+            }
+        }
+    }
+    // The view has one row per grasp and a column per metric.
+    let n: i64 = db
+        .connection()
+        .query_row(
+            "SELECT count(*) FROM grasp_view WHERE mngf IS NOT NULL OR mngf IS NULL",
+            [],
+            |r| r.get(0),
+        )
+        .unwrap();
+    assert_eq!(n as usize, stored.len());
+    let first = db.grasp(stored[0].id.unwrap()).unwrap();
+    let mngf: Option<f64> = db
+        .connection()
+        .query_row(
+            "SELECT mngf FROM grasp_view WHERE grasp_id = ?1",
+            [first.id],
+            |r| r.get(0),
+        )
+        .unwrap();
+    assert_eq!(mngf, first.metric("mngf"));
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn near_duplicates_are_stored_once_and_runs_are_all_kept() {
+    let d = tmp("dedupe");
+    let f = d.join("g.db");
+    plan(&f, &[]);
+    let out = plan(&f, &[]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("stored as run 2") && text.contains("(0 new grasps"),
+        "{text}"
+    );
+    let db = Database::open_read_only(&f).unwrap();
+    let runs = db.runs().unwrap();
+    assert_eq!(runs.len(), 2);
+    assert_eq!(runs[1].new_grasps, Some(0));
+    assert_eq!(
+        db.grasps(&GraspQuery::default()).unwrap().rows.len() as i64,
+        runs[0].grasps.unwrap()
+    );
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn filters_agree_with_a_brute_force_evaluation() {
+    let d = tmp("filter");
+    let f = d.join("g.db");
+    plan(
+        &f,
+        &["--seed", "3", "--particles", "40", "--iterations", "10"],
+    );
+    plan(
+        &f,
+        &[
+            "--seed",
+            "4",
+            "--object",
+            "barrel",
+            "--particles",
+            "40",
+            "--iterations",
+            "10",
+        ],
+    );
+    let db = Database::open_read_only(&f).unwrap();
+    let all = db.grasp_records(&GraspQuery::default()).unwrap();
+    assert!(all.len() > 10);
+    let median = |name: &str| {
+        let mut v: Vec<f64> = all.iter().filter_map(|g| g.metric(name)).collect();
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let (ms, mm) = (median("stability"), median("mngf"));
+    type Pred = Box<dyn Fn(&graspswarm::db::GraspRecord) -> bool>;
+    let lt = |name: &'static str, v: f64| -> Pred {
+        Box::new(move |g| g.metric(name).is_some_and(|x| x < v))
+    };
+    let cases: Vec<(String, Pred)> = vec![
+        (format!("stability < {ms}"), lt("stability", ms)),
+        (
+            format!("mngf < {mm} and stability < {ms}"),
+            Box::new(move |g| lt("mngf", mm)(g) && lt("stability", ms)(g)),
+        ),
+        (
+            format!("mngf < {mm} or not (stability < {ms})"),
+            Box::new(move |g| lt("mngf", mm)(g) || g.metric("stability").is_some_and(|x| x >= ms)),
+        ),
+        (
+            "contacts >= 5 and feasible = true".into(),
+            Box::new(|g| g.quality_input.contacts.len() >= 5 && g.feasible),
+        ),
+        ("run = 2".into(), Box::new(|g| g.run == Some(2))),
+        ("epsilon-l1 > 0.02".into(), lt_not("epsilon-l1", 0.02)),
+    ];
+    fn lt_not(name: &'static str, v: f64) -> Pred {
+        Box::new(move |g| g.metric(name).is_some_and(|x| x > v))
+    }
+    for (text, pred) in &cases {
+        let got: Vec<i64> = db
+            .grasp_records(&GraspQuery {
+                filter: Some(text.clone()),
+                ..Default::default()
+            })
+            .unwrap()
+            .iter()
+            .map(|g| g.id.unwrap())
+            .collect();
+        let want: Vec<i64> = all
+            .iter()
+            .filter(|g| pred(g))
+            .map(|g| g.id.unwrap())
+            .collect();
+        assert_eq!(got, want, "{text}");
+        // The table form selects the same grasps.
+        let t = db
+            .grasps(&GraspQuery {
+                filter: Some(text.clone()),
+                ..Default::default()
+            })
+            .unwrap();
+        assert_eq!(t.rows.len(), want.len(), "{text}");
+    }
+    let barrel = db
+        .grasps(&GraspQuery {
+            object: Some("barrel".into()),
+            pareto: true,
+            limit: Some(3),
+            ..Default::default()
+        })
+        .unwrap();
+    assert!(barrel.rows.len() <= 3);
+    let oc = barrel.column("object").unwrap();
+    assert!(barrel.rows.iter().all(|r| r[oc].text() == "barrel"));
+    // Bad filters are errors naming the problem, through the command too.
+    let out = Command::new(exe())
+        .args(["db", "grasps", f.to_str().unwrap(), "--where", "beauty > 1"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("unknown name 'beauty'"));
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn commands_show_export_merge_stats() {
+    let d = tmp("commands");
+    let (a, b, m) = (d.join("a.db"), d.join("b.db"), d.join("merged.db"));
+    let big = ["--particles", "60", "--iterations", "20"];
+    plan(&a, &[&big[..], &["--seed", "1"]].concat());
+    plan(&b, &[&big[..], &["--seed", "1"]].concat());
+    plan(&b, &["--seed", "2", "--object", "cube"]);
+    let run = |args: &[&str]| {
+        let out = Command::new(exe()).args(args).output().unwrap();
+        assert!(
+            out.status.success(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8(out.stdout).unwrap()
+    };
+    let s = |p: &Path| p.to_str().unwrap().to_string();
+    // show: its contacts JSON goes straight into `quality`.
+    let (id, stored) = Database::open_read_only(&a)
+        .unwrap()
+        .grasp_records(&GraspQuery::default())
+        .unwrap()
+        .iter()
+        .find_map(|g| Some((g.id.unwrap(), g.metric("mngf")?)))
+        .unwrap();
+    let show = run(&["db", "show", &s(&a), &id.to_string()]);
+    let json_start = show.find("\n{").unwrap();
+    let contacts = d.join("contacts.json");
+    std::fs::write(&contacts, &show[json_start..]).unwrap();
+    let q = run(&["quality", "--contacts", &s(&contacts), "--metrics", "mngf"]);
+    assert!(q.contains(&format!("{stored:.6}")), "{q} vs {stored}");
+    // export: CSV has a header and one line per grasp; JSON parses back to records.
+    let n = Database::open_read_only(&a)
+        .unwrap()
+        .grasps(&GraspQuery::default())
+        .unwrap()
+        .rows
+        .len();
+    let csv = run(&["db", "export", &s(&a), "--format", "csv"]);
+    assert_eq!(csv.lines().count(), n + 1);
+    assert!(csv.lines().next().unwrap().contains("stability,mngf"));
+    run(&[
+        "db",
+        "export",
+        &s(&a),
+        "--format",
+        "json",
+        "-o",
+        &s(&d.join("a.json")),
+    ]);
+    let recs: Vec<graspswarm::db::GraspRecord> =
+        serde_json::from_str(&std::fs::read_to_string(d.join("a.json")).unwrap()).unwrap();
+    assert_eq!(recs.len(), n);
+    // merge: every run kept, identical grasps once.
+    let merged = run(&["db", "merge", &s(&m), &s(&a), &s(&b)]);
+    assert!(merged.contains("merged into"), "{merged}");
+    let dm = Database::open_read_only(&m).unwrap();
+    assert_eq!(dm.runs().unwrap().len(), 3);
+    let nb = Database::open_read_only(&b)
+        .unwrap()
+        .grasps(&GraspQuery::default())
+        .unwrap()
+        .rows
+        .len();
+    assert_eq!(dm.grasps(&GraspQuery::default()).unwrap().rows.len(), nb);
+    let hands: i64 = dm
+        .connection()
+        .query_row("SELECT count(*) FROM hands", [], |r| r.get(0))
+        .unwrap();
+    let objects: i64 = dm
+        .connection()
+        .query_row("SELECT count(*) FROM objects", [], |r| r.get(0))
+        .unwrap();
+    assert_eq!((hands, objects), (1, 2));
+    assert_eq!(
+        dm.history(3).unwrap(),
+        Database::open_read_only(&b).unwrap().history(2).unwrap()
+    );
+    let stats = run(&["db", "stats", &s(&m)]);
+    assert!(
+        stats.contains("3 done") && stats.contains("cube") && stats.contains("mngf"),
+        "{stats}"
+    );
+    let runs = run(&["db", "runs", &s(&m), "--format", "csv"]);
+    assert_eq!(runs.lines().count(), 4);
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn foreign_newer_and_unwritable_files_are_refused_and_untouched() {
+    let d = tmp("refuse");
+    let check = |p: &Path, want: &str| {
+        let before = bytes(p);
+        let out = Command::new(exe())
+            .args([
+                "plan",
+                "--db",
+                p.to_str().unwrap(),
+                "--iterations",
+                "1",
+                "--particles",
+                "5",
+            ])
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2));
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.contains(want) && err.trim().lines().count() == 1,
+            "{err}"
+        );
+        assert_eq!(bytes(p), before, "{} was modified", p.display());
+        for args in [vec!["db", "runs"], vec!["db", "stats"]] {
+            let out = Command::new(exe()).args(&args).arg(p).output().unwrap();
+            assert_eq!(out.status.code(), Some(2));
+        }
+        assert_eq!(bytes(p), before);
+    };
+    // A text file.
+    let text = d.join("notes.db");
+    std::fs::write(&text, "these are my notes, not a database\n".repeat(200)).unwrap();
+    check(&text, "not a graspswarm database");
+    // Another application's SQLite database.
+    let other = d.join("other.db");
+    {
+        let c = rusqlite::Connection::open(&other).unwrap();
+        c.execute_batch("CREATE TABLE t(x); INSERT INTO t VALUES (42);")
+            .unwrap();
+    }
+    check(&other, "not a graspswarm database");
+    // Ours, but from a newer schema.
+    let newer = d.join("newer.db");
+    drop(Database::open(&newer).unwrap());
+    {
+        let c = rusqlite::Connection::open(&newer).unwrap();
+        c.execute_batch("PRAGMA journal_mode = DELETE; PRAGMA user_version = 99;")
+            .unwrap();
+    }
+    check(&newer, "newer");
+    // A folder, and a path in a missing folder.
+    let out = Command::new(exe())
+        .args(["plan", "--iterations", "1", "--db"])
+        .arg(&d)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("folder"));
+    // A read-only file (skipped when running as root, who may write anyway).
+    let ro = d.join("ro.db");
+    plan(&ro, &[]);
+    let mut perm = std::fs::metadata(&ro).unwrap().permissions();
+    perm.set_readonly(true);
+    std::fs::set_permissions(&ro, perm).unwrap();
+    if std::fs::OpenOptions::new().write(true).open(&ro).is_err() {
+        check(&ro, "read-only");
+    }
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+/// History rows of runs newer than `after`.
+fn history_rows(db: &Path, after: i64) -> i64 {
+    let Ok(db) = Database::open_read_only(db) else {
+        return 0;
+    };
+    db.connection()
+        .query_row(
+            "SELECT count(*) FROM history WHERE run_id > ?1",
+            [after],
+            |r| r.get(0),
+        )
+        .unwrap_or(0)
+}
+
+#[test]
+fn a_writer_killed_with_sigkill_leaves_a_sound_file() {
+    let d = tmp("kill");
+    let f = d.join("g.db");
+    plan(&f, &[]);
+    let done = Database::open_read_only(&f)
+        .unwrap()
+        .grasps(&GraspQuery::default())
+        .unwrap()
+        .rows
+        .len();
+    // Kill long runs at different moments: at once, after one history row, after several.
+    for wait_rows in [0i64, 1, 4] {
+        let before = Database::open_read_only(&f).unwrap().runs().unwrap().len() as i64;
+        let mut child = Command::new(exe())
+            .args([
+                "plan",
+                "--db",
+                f.to_str().unwrap(),
+                "--iterations",
+                "100000",
+                "--particles",
+                "50",
+            ])
+            .args(["--threads", "1", "--quiet"])
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        let t = std::time::Instant::now();
+        while history_rows(&f, before) < wait_rows && t.elapsed().as_secs() < 60 {
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
+        child.kill().unwrap(); // SIGKILL on Unix
+        child.wait().unwrap();
+        let db = Database::open_read_only(&f).unwrap();
+        assert_eq!(db.integrity_check().unwrap(), "ok");
+        let runs = db.runs().unwrap();
+        assert_eq!(runs[0].status, "done");
+        assert_eq!(
+            db.grasps(&GraspQuery {
+                run: Some(1),
+                ..Default::default()
+            })
+            .unwrap()
+            .rows
+            .len(),
+            done
+        );
+        // The killed run, if it got as far as starting, is recognisably not done.
+        for r in runs.iter().filter(|r| r.id > before) {
+            assert_eq!(
+                (r.status.as_str(), r.finished.as_deref()),
+                ("running", None)
+            );
+            let q = GraspQuery {
+                run: Some(r.id),
+                ..Default::default()
+            };
+            assert!(db.grasps(&q).unwrap().rows.is_empty());
+        }
+        if wait_rows > 0 {
+            assert_eq!(runs.len() as i64, before + 1, "the run started");
+        }
+        drop(db);
+        // The next writer marks it interrupted.
+        drop(Database::open(&f).unwrap());
+        let db = Database::open_read_only(&f).unwrap();
+        assert!(db
+            .runs()
+            .unwrap()
+            .iter()
+            .all(|r| r.status == "done" || r.status == "interrupted"));
+    }
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn two_writers_at_once_both_succeed() {
+    let d = tmp("concurrent");
+    let f = d.join("g.db");
+    let spawn = |seed: &str, object: &str| {
+        Command::new(exe())
+            .args([
+                "plan",
+                "--db",
+                f.to_str().unwrap(),
+                "--iterations",
+                "15",
+                "--particles",
+                "30",
+            ])
+            .args([
+                "--threads",
+                "1",
+                "--quiet",
+                "--seed",
+                seed,
+                "--object",
+                object,
+            ])
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap()
+    };
+    let (a, b) = (spawn("1", "sphere"), spawn("2", "barrel"));
+    for c in [a, b] {
+        let out = c.wait_with_output().unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    let db = Database::open_read_only(&f).unwrap();
+    assert_eq!(db.integrity_check().unwrap(), "ok");
+    let runs = db.runs().unwrap();
+    assert_eq!(runs.len(), 2);
+    for r in &runs {
+        assert_eq!(r.status, "done");
+        assert_eq!(db.history(r.id).unwrap().len(), 16);
+        let n = db
+            .grasps(&GraspQuery {
+                run: Some(r.id),
+                ..Default::default()
+            })
+            .unwrap()
+            .rows
+            .len();
+        assert_eq!(Some(n as i64), r.new_grasps);
+        assert!(n > 0);
+    }
+    std::fs::remove_dir_all(&d).unwrap();
+}
