@@ -15,6 +15,7 @@ use graspswarm::hand::human::human_hand;
 use graspswarm::object::Object;
 use graspswarm::quality::input::{ContactEntry, ContactsFile};
 use rand::{RngExt, SeedableRng};
+use std::f64::consts::FRAC_1_SQRT_2;
 use std::time::Instant;
 
 const BATCH: usize = 100_000;
@@ -22,8 +23,12 @@ const BATCH: usize = 100_000;
 fn synthetic(rng: &mut rand_xoshiro::Xoshiro256PlusPlus, names: &[String]) -> GraspRecord {
     let contacts = (0..5)
         .map(|k| {
-            let (a, b): (f64, f64) = (rng.random_range(0.0..6.28), rng.random_range(-1.0..1.0));
-            let n = [b.mul_add(0.0, a.cos()), a.sin(), b];
+            let (a, b): (f64, f64) = (
+                rng.random_range(0.0..std::f64::consts::TAU),
+                rng.random_range(-1.0..1.0),
+            );
+            let r = (1.0 - b * b).sqrt();
+            let n = [r * a.cos(), r * a.sin(), b];
             ContactEntry {
                 point: [0.025 * n[0], 0.025 * n[1], 0.025 * n[2]],
                 normal: [-n[0], -n[1], -n[2]],
@@ -45,7 +50,7 @@ fn synthetic(rng: &mut rand_xoshiro::Xoshiro256PlusPlus, names: &[String]) -> Gr
         dofs: (0..15).map(|_| rng.random_range(0.0..1.5)).collect(),
         wrist: WristRecord {
             xyz: [0.0, 0.07, rng.random_range(0.05..0.07)],
-            quat_wxyz: [0.0, -0.707_106_781, 0.707_106_781, 0.0],
+            quat_wxyz: [0.0, -FRAC_1_SQRT_2, FRAC_1_SQRT_2, 0.0],
         },
         quality_input: ContactsFile {
             center: Some([0.0; 3]),
@@ -83,6 +88,16 @@ fn main() {
         .nth(1)
         .and_then(|s| s.parse().ok())
         .unwrap_or(1_000_000);
+    if let Some(p) = std::env::var_os("DB_SCALE_QUERY") {
+        // Query an existing file only.
+        let db = Database::open_read_only(&p).unwrap();
+        let n: i64 = db
+            .connection()
+            .query_row("SELECT count(*) FROM grasps", [], |r| r.get(0))
+            .unwrap();
+        query(&db, n as usize);
+        return;
+    }
     let dir = std::env::temp_dir().join(format!("graspswarm-db-scale-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("scale.db");
@@ -143,6 +158,17 @@ fn main() {
         size as f64 / 1e6,
         size as f64 / stored as f64
     );
+    query(&db, stored);
+    drop(db);
+    if std::env::var_os("KEEP").is_some() {
+        eprintln!("kept {}", path.display());
+    } else {
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
+
+/// Time the filtered listing, as `db grasps --where` runs it (query and table text).
+fn query(db: &Database, stored: usize) {
     let filter = "mngf < 2 and stability < 0.1";
     for round in 0..2 {
         let t = Instant::now();
@@ -174,6 +200,4 @@ fn main() {
         table.rows.len(),
         t.elapsed().as_secs_f64()
     );
-    drop(db);
-    std::fs::remove_dir_all(&dir).unwrap();
 }

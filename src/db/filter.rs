@@ -10,8 +10,10 @@
 //!          contacts, feasible (1 or 0, or true/false), violation, rank, run, seed
 //! ```
 //!
-//! A comparison on a metric that a grasp lacks, or whose value is undefined, is false.
-//! Names become bound integer ids or whitelisted columns; numbers become bound parameters.
+//! A comparison on a metric that a grasp lacks, or whose value is undefined, is false, and
+//! `not X` holds where every metric `X` names is defined and `X` is false. Names become bound
+//! integer ids or whitelisted columns, numbers bound parameters: no user text reaches SQL.
+//! Each comparison is one range of an index; `and`, `or`, `not` are set operations on ids.
 //!
 //! ```
 //! use graspswarm::db::Filter;
@@ -40,7 +42,7 @@ pub enum Op {
 }
 
 impl Op {
-    fn sql(self) -> &'static str {
+    pub(crate) fn sql(self) -> &'static str {
         match self {
             Op::Lt => "<",
             Op::Le => "<=",
@@ -223,19 +225,6 @@ pub const COLUMNS: &[(&str, &str)] = &[
     ("seed", "r.seed"),
 ];
 
-/// SQL compiled from a filter: a `WHERE` fragment, the joins it needs, and its parameters.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct Compiled {
-    /// `LEFT JOIN metrics mN ON ...` clauses.
-    pub joins: String,
-    /// The condition.
-    pub condition: String,
-    /// Bound values, in order of the `?` placeholders (joins first).
-    pub params: Vec<f64>,
-    /// Metric ids joined, for the joins' placeholders.
-    pub metric_ids: Vec<i64>,
-}
-
 impl Filter {
     /// Parse filter text.
     pub fn parse(text: &str) -> Result<Filter> {
@@ -283,59 +272,6 @@ impl Filter {
             Filter::Not(a) => a.collect_names(v),
         }
     }
-
-    /// Compile against the stored metric kinds (name to id); an unknown name is an error
-    /// listing the names that exist.
-    pub fn compile(&self, text: &str, kinds: &[(i64, String)]) -> Result<Compiled> {
-        let mut c = Compiled::default();
-        let mut aliases: Vec<(String, String)> = Vec::new();
-        for n in self.names() {
-            if COLUMNS.iter().any(|(c, _)| *c == n) {
-                continue;
-            }
-            let Some((id, _)) = kinds.iter().find(|(_, k)| k == n) else {
-                let mut known: Vec<&str> = COLUMNS.iter().map(|c| c.0).collect();
-                known.extend(kinds.iter().map(|k| k.1.as_str()));
-                return Err(Error::Filter {
-                    filter: text.to_string(),
-                    reason: format!("unknown name '{n}' (known: {})", known.join(", ")),
-                });
-            };
-            let alias = format!("m{}", aliases.len());
-            c.joins.push_str(&format!(
-                " LEFT JOIN metrics {alias} ON {alias}.grasp_id = g.id AND {alias}.metric_id = ?"
-            ));
-            c.metric_ids.push(*id);
-            aliases.push((n.to_string(), format!("{alias}.value")));
-        }
-        c.condition = self.sql(&aliases, &mut c.params);
-        Ok(c)
-    }
-
-    fn sql(&self, aliases: &[(String, String)], params: &mut Vec<f64>) -> String {
-        match self {
-            Filter::Compare(n, op, v) => {
-                let col = COLUMNS
-                    .iter()
-                    .find(|(c, _)| c == n)
-                    .map(|(_, s)| s.to_string())
-                    .or_else(|| aliases.iter().find(|(a, _)| a == n).map(|(_, s)| s.clone()))
-                    .unwrap_or_else(|| "NULL".into());
-                params.push(*v);
-                format!("({col} {} ?)", op.sql())
-            }
-            Filter::And(a, b) => format!(
-                "({} AND {})",
-                a.sql(aliases, params),
-                b.sql(aliases, params)
-            ),
-            Filter::Or(a, b) => {
-                format!("({} OR {})", a.sql(aliases, params), b.sql(aliases, params))
-            }
-            // A comparison with an undefined value is false, and so is its negation.
-            Filter::Not(a) => format!("(NOT coalesce({}, 1))", a.sql(aliases, params)),
-        }
-    }
 }
 
 #[cfg(test)]
@@ -375,29 +311,5 @@ mod tests {
             let e = Filter::parse(bad).unwrap_err().to_string();
             assert!(e.contains("filter"), "{bad}: {e}");
         }
-        let kinds = vec![(1, "mngf".to_string())];
-        let e = Filter::parse("beauty > 1")
-            .unwrap()
-            .compile("beauty > 1", &kinds)
-            .unwrap_err()
-            .to_string();
-        assert!(
-            e.contains("unknown name 'beauty'") && e.contains("mngf"),
-            "{e}"
-        );
-    }
-
-    #[test]
-    fn compiles_to_placeholders_only() {
-        let kinds = vec![(3, "mngf".to_string()), (7, "stability".to_string())];
-        let text = "mngf < 2 and (stability <= 0.1 or not contacts < 4)";
-        let c = Filter::parse(text).unwrap().compile(text, &kinds).unwrap();
-        assert_eq!(c.metric_ids, vec![3, 7]);
-        assert_eq!(c.params, vec![2.0, 0.1, 4.0]);
-        assert_eq!(
-            c.condition,
-            "((m0.value < ?) AND ((m1.value <= ?) OR (NOT coalesce((g.n_contacts < ?), 1))))"
-        );
-        assert!(!c.joins.contains("mngf"));
     }
 }

@@ -193,6 +193,8 @@ impl Database {
         .map_err(|e| db_err(path, e))?;
         conn.busy_timeout(BUSY_TIMEOUT)
             .map_err(|e| db_err(path, e))?;
+        conn.execute_batch("PRAGMA cache_size = -131072;")
+            .map_err(|e| db_err(path, e))?;
         let mut db = Database {
             conn,
             path: path.to_path_buf(),
@@ -217,11 +219,17 @@ impl Database {
     }
 
     fn configure(&mut self) -> Result<()> {
+        // 16 KiB pages for new files: grasp rows of about 1.5 kB, shallower indexes.
+        self.conn
+            .execute_batch("PRAGMA page_size = 16384;")
+            .map_err(|e| self.err(e))?;
         self.conn
             .busy_timeout(BUSY_TIMEOUT)
             .map_err(|e| self.err(e))?;
         self.conn
-            .execute_batch("PRAGMA foreign_keys = ON; PRAGMA synchronous = NORMAL;")
+            .execute_batch(
+                "PRAGMA foreign_keys = ON; PRAGMA synchronous = NORMAL; PRAGMA cache_size = -131072;",
+            )
             .map_err(|e| self.err(e))?;
         let mode: String = self
             .conn

@@ -1,12 +1,12 @@
 //! Reading: runs, grasps (filtered), one grasp, history, statistics, and merging files.
 
-use super::filter::Filter;
+use super::filter::{Filter, Op, COLUMNS};
 use super::record::{GraspRecord, HandRecord, HistoryRow, MetricRecord, ObjectRecord, WristRecord};
 use super::store::{insert_grasps, upsert_hand, upsert_object};
 use super::Database;
 use crate::error::Result;
 use rusqlite::types::ValueRef;
-use rusqlite::{params, params_from_iter, OptionalExtension};
+use rusqlite::{params, OptionalExtension};
 
 /// One table cell.
 #[derive(Debug, Clone, PartialEq)]
@@ -399,56 +399,147 @@ impl Database {
             .ok_or_else(|| self.err(format!("no run {run}")))
     }
 
-    /// The SQL `FROM ... WHERE ...` of a grasp query and its parameters.
-    fn grasp_selection(&self, q: &GraspQuery) -> Result<(String, Vec<rusqlite::types::Value>)> {
-        use rusqlite::types::Value;
-        let mut params: Vec<Value> = Vec::new();
-        let mut conds: Vec<String> = Vec::new();
-        let mut joins = String::new();
-        if let Some(text) = &q.filter {
-            let c = Filter::parse(text)?.compile(text, &self.metric_kinds())?;
-            joins = c.joins;
-            params.extend(c.metric_ids.iter().map(|i| Value::Integer(*i)));
-            conds.push(c.condition);
-            params.extend(c.params.iter().map(|v| Value::Real(*v)));
+    /// Sorted ids from a query returning one integer column.
+    fn ids(&self, sql: &str, params: &[&dyn rusqlite::ToSql], sorted: bool) -> Result<Vec<i64>> {
+        let mut st = self.conn.prepare_cached(sql).map_err(|e| self.err(e))?;
+        let mut rows = st.query(params).map_err(|e| self.err(e))?;
+        let mut out = Vec::new();
+        while let Some(r) = rows.next().map_err(|e| self.err(e))? {
+            out.push(r.get::<_, i64>(0).map_err(|e| self.err(e))?);
         }
+        if !sorted {
+            out.sort_unstable();
+            out.dedup();
+        }
+        Ok(out)
+    }
+
+    fn metric_id(&self, name: &str, text: &str) -> Result<i64> {
+        self.kinds.get(name).copied().ok_or_else(|| {
+            let mut known: Vec<String> = COLUMNS.iter().map(|c| c.0.to_string()).collect();
+            known.extend(self.metric_kinds().into_iter().map(|k| k.1));
+            crate::Error::Filter {
+                filter: text.to_string(),
+                reason: format!("unknown name '{name}' (known: {})", known.join(", ")),
+            }
+        })
+    }
+
+    /// Grasps where a name is defined.
+    fn defined(&self, name: &str, text: &str) -> Result<Vec<i64>> {
+        if COLUMNS.iter().any(|c| c.0 == name) {
+            return self.ids("SELECT id FROM grasps ORDER BY id", &[], true);
+        }
+        let id = self.metric_id(name, text)?;
+        self.ids(
+            "SELECT grasp_id FROM metrics WHERE metric_id = ?1 AND value IS NOT NULL",
+            &[&id],
+            false,
+        )
+    }
+
+    /// The sorted ids of the grasps a filter selects. Each metric comparison is one range
+    /// of the `(metric_id, value)` index; `and`, `or` and `not` are set operations.
+    fn eval(&self, f: &Filter, text: &str) -> Result<Vec<i64>> {
+        Ok(match f {
+            Filter::Compare(name, op, v) => {
+                let cmp = if *op == Op::Ne {
+                    "(value < ?2 OR value > ?2)".to_string()
+                } else {
+                    format!("value {} ?2", op.sql())
+                };
+                if let Some((_, col)) = COLUMNS.iter().find(|c| c.0 == name) {
+                    let sql = format!(
+                        "SELECT g.id FROM grasps g JOIN runs r ON r.id = g.run_id WHERE {} ORDER BY g.id",
+                        cmp.replace("value", col).replace("?2", "?1")
+                    );
+                    self.ids(&sql, &[v], true)?
+                } else {
+                    let id = self.metric_id(name, text)?;
+                    let sql =
+                        format!("SELECT grasp_id FROM metrics WHERE metric_id = ?1 AND {cmp}");
+                    self.ids(&sql, &[&id, v], false)?
+                }
+            }
+            Filter::And(a, b) => intersect(&self.eval(a, text)?, &self.eval(b, text)?),
+            Filter::Or(a, b) => union(&self.eval(a, text)?, &self.eval(b, text)?),
+            Filter::Not(a) => {
+                let mut universe: Option<Vec<i64>> = None;
+                for n in a.names() {
+                    let d = self.defined(n, text)?;
+                    universe = Some(match universe {
+                        Some(u) => intersect(&u, &d),
+                        None => d,
+                    });
+                }
+                difference(&universe.unwrap_or_default(), &self.eval(a, text)?)
+            }
+        })
+    }
+
+    /// The sorted ids a query selects (limit applied).
+    pub fn select(&self, q: &GraspQuery) -> Result<Vec<i64>> {
+        let mut sets: Vec<Vec<i64>> = Vec::new();
         if let Some(id) = q.id {
-            conds.push("g.id = ?".into());
-            params.push(Value::Integer(id));
+            sets.push(vec![id]);
         }
         if let Some(run) = q.run {
-            conds.push("g.run_id = ?".into());
-            params.push(Value::Integer(run));
+            sets.push(self.ids(
+                "SELECT id FROM grasps WHERE run_id = ?1 ORDER BY id",
+                &[&run],
+                true,
+            )?);
         }
         if let Some(o) = &q.object {
-            conds.push("o.name = ?".into());
-            params.push(Value::Text(o.clone()));
+            sets.push(self.ids(
+                "SELECT g.id FROM grasps g JOIN objects o ON o.id = g.object_id WHERE o.name = ?1",
+                &[o],
+                false,
+            )?);
         }
         if let Some(h) = &q.hand {
-            conds.push("h.name = ?".into());
-            params.push(Value::Text(h.clone()));
+            sets.push(self.ids(
+                "SELECT g.id FROM grasps g JOIN hands h ON h.id = g.hand_id WHERE h.name = ?1",
+                &[h],
+                false,
+            )?);
         }
         if q.pareto {
-            conds.push("g.pareto_rank = 0 AND g.feasible = 1".into());
+            sets.push(self.ids(
+                "SELECT id FROM grasps WHERE pareto_rank = 0 AND feasible = 1 ORDER BY id",
+                &[],
+                true,
+            )?);
         }
-        let mut sql = format!(
-            " FROM grasps g JOIN hands h ON h.id = g.hand_id JOIN objects o ON o.id = g.object_id
-              JOIN runs r ON r.id = g.run_id{joins}"
-        );
-        if !conds.is_empty() {
-            sql.push_str(" WHERE ");
-            sql.push_str(&conds.join(" AND "));
+        if let Some(text) = &q.filter {
+            sets.push(self.eval(&Filter::parse(text)?, text)?);
         }
-        sql.push_str(" ORDER BY g.id");
+        let mut ids = match sets.pop() {
+            Some(s) => sets.iter().fold(s, |acc, t| intersect(&acc, t)),
+            None => self.ids("SELECT id FROM grasps ORDER BY id", &[], true)?,
+        };
         if let Some(l) = q.limit {
-            sql.push_str(&format!(" LIMIT {l}"));
+            ids.truncate(l);
         }
-        Ok((sql, params))
+        Ok(ids)
+    }
+
+    fn names_by_id(&self, table: &str) -> Result<std::collections::HashMap<i64, String>> {
+        let mut st = self
+            .conn
+            .prepare(&format!("SELECT id, name FROM {table}"))
+            .map_err(|e| self.err(e))?;
+        let rows = st
+            .query_map([], |r| Ok((r.get(0)?, r.get(1)?)))
+            .map_err(|e| self.err(e))?
+            .collect::<rusqlite::Result<_>>()
+            .map_err(|e| self.err(e))?;
+        Ok(rows)
     }
 
     /// Grasps as a table: one row per grasp, a column per stored metric kind.
     pub fn grasps(&self, q: &GraspQuery) -> Result<Table> {
-        let (from, params) = self.grasp_selection(q)?;
+        let ids = self.select(q)?;
         let kinds = self.metric_kinds();
         let mut columns: Vec<String> = [
             "grasp_id",
@@ -466,124 +557,107 @@ impl Database {
         .collect();
         columns.extend(kinds.iter().map(|k| k.1.clone()));
         let base = 9;
-        let mut table = Table {
-            columns,
-            rows: Vec::new(),
-        };
-        let mut index = std::collections::HashMap::new();
-        {
-            let sql = format!(
-                "SELECT g.id, g.run_id, h.name, o.name, g.n_contacts, g.fingers, g.feasible, g.violation,
-                        g.pareto_rank{from}"
-            );
-            let mut st = self.conn.prepare(&sql).map_err(|e| self.err(e))?;
-            let mut rows = st
-                .query(params_from_iter(params.iter()))
-                .map_err(|e| self.err(e))?;
-            while let Some(r) = rows.next().map_err(|e| self.err(e))? {
-                let mut row = Vec::with_capacity(base + kinds.len());
-                for i in 0..base {
-                    row.push(Cell::from_ref(r.get_ref(i).map_err(|e| self.err(e))?));
-                }
-                row.resize(base + kinds.len(), Cell::Null);
-                if let Cell::Int(id) = row[0] {
-                    index.insert(id, table.rows.len());
-                }
-                table.rows.push(row);
-            }
-        }
-        // The metrics of the selected grasps, in one pass over the metrics table by grasp.
-        if !table.rows.is_empty() {
-            let kind_col: std::collections::HashMap<i64, usize> = kinds
-                .iter()
-                .enumerate()
-                .map(|(i, k)| (k.0, base + i))
-                .collect();
-            let (lo, hi) = match (table.rows.first(), table.rows.last()) {
-                (Some(a), Some(b)) => (a[0].clone(), b[0].clone()),
-                _ => (Cell::Null, Cell::Null),
-            };
-            let (Cell::Int(lo), Cell::Int(hi)) = (lo, hi) else {
-                return Ok(table);
-            };
-            let mut st = self
+        let kind_col: std::collections::HashMap<i64, usize> = kinds
+            .iter()
+            .enumerate()
+            .map(|(i, k)| (k.0, base + i))
+            .collect();
+        let hands = self.names_by_id("hands")?;
+        let objects = self.names_by_id("objects")?;
+        let mut rows: Vec<Vec<Cell>> = Vec::with_capacity(ids.len());
+        let mut at: std::collections::HashMap<i64, usize> = std::collections::HashMap::new();
+        // Batches of ids in `IN (...)` lists: one statement per batch, an index seek per id.
+        for chunk in ids.chunks(CHUNK) {
+            let list = vec!["?"; chunk.len()].join(",");
+            let params = rusqlite::params_from_iter(chunk.iter());
+            let mut g = self
                 .conn
-                .prepare("SELECT grasp_id, metric_id, value FROM metrics WHERE grasp_id BETWEEN ?1 AND ?2")
+                .prepare_cached(&format!(
+                    "SELECT id, run_id, hand_id, object_id, n_contacts, fingers, feasible, violation,
+                            pareto_rank FROM grasps WHERE id IN ({list}) ORDER BY id"
+                ))
                 .map_err(|e| self.err(e))?;
-            let dense = index.len() as i64 * 4 > hi - lo;
-            if dense {
-                let mut rows = st.query(params![lo, hi]).map_err(|e| self.err(e))?;
-                while let Some(r) = rows.next().map_err(|e| self.err(e))? {
-                    let (g, k, v): (i64, i64, Option<f64>) = (
-                        r.get(0).map_err(|e| self.err(e))?,
-                        r.get(1).map_err(|e| self.err(e))?,
-                        r.get(2).map_err(|e| self.err(e))?,
-                    );
-                    if let (Some(&row), Some(&c)) = (index.get(&g), kind_col.get(&k)) {
-                        table.rows[row][c] = v.map_or(Cell::Null, Cell::Real);
-                    }
+            let mut rs = g.query(params).map_err(|e| self.err(e))?;
+            while let Some(r) = rs.next().map_err(|e| self.err(e))? {
+                let e = |e| self.err(e);
+                let mut row = vec![Cell::Null; base + kinds.len()];
+                let id: i64 = r.get(0).map_err(e)?;
+                row[0] = Cell::Int(id);
+                row[1] = Cell::Int(r.get(1).map_err(e)?);
+                let (h, o): (i64, i64) = (r.get(2).map_err(e)?, r.get(3).map_err(e)?);
+                row[2] = Cell::Text(hands.get(&h).cloned().unwrap_or_default());
+                row[3] = Cell::Text(objects.get(&o).cloned().unwrap_or_default());
+                for (c, cell) in row.iter_mut().enumerate().take(9).skip(4) {
+                    *cell = Cell::from_ref(r.get_ref(c).map_err(e)?);
                 }
-            } else {
-                let mut one = self
-                    .conn
-                    .prepare_cached("SELECT metric_id, value FROM metrics WHERE grasp_id = ?1")
-                    .map_err(|e| self.err(e))?;
-                for row in &mut table.rows {
-                    let Cell::Int(g) = row[0] else { continue };
-                    let mut rs = one.query([g]).map_err(|e| self.err(e))?;
-                    while let Some(r) = rs.next().map_err(|e| self.err(e))? {
-                        let (k, v): (i64, Option<f64>) = (
-                            r.get(0).map_err(|e| self.err(e))?,
-                            r.get(1).map_err(|e| self.err(e))?,
-                        );
-                        if let Some(&c) = kind_col.get(&k) {
-                            row[c] = v.map_or(Cell::Null, Cell::Real);
-                        }
-                    }
+                at.insert(id, rows.len());
+                rows.push(row);
+            }
+            drop(rs);
+            let mut m = self
+                .conn
+                .prepare_cached(&format!(
+                    "SELECT grasp_id, metric_id, value FROM metrics WHERE grasp_id IN ({list})"
+                ))
+                .map_err(|e| self.err(e))?;
+            let mut rs = m
+                .query(rusqlite::params_from_iter(chunk.iter()))
+                .map_err(|e| self.err(e))?;
+            while let Some(r) = rs.next().map_err(|e| self.err(e))? {
+                let e = |e| self.err(e);
+                let (g, k): (i64, i64) = (r.get(0).map_err(e)?, r.get(1).map_err(e)?);
+                if let (Some(&i), Some(&c)) = (at.get(&g), kind_col.get(&k)) {
+                    rows[i][c] = Cell::from_ref(r.get_ref(2).map_err(e)?);
                 }
             }
         }
-        Ok(table)
+        Ok(Table { columns, rows })
     }
 
     /// Full records of the grasps a query selects.
     pub fn grasp_records(&self, q: &GraspQuery) -> Result<Vec<GraspRecord>> {
-        let (from, params) = self.grasp_selection(q)?;
-        let sql = format!(
-            "SELECT g.id, g.run_id, h.name, o.name, g.dofs, g.wrist, g.contacts, g.fingers, g.feasible,
-                    g.violation, g.objectives, g.pareto_rank{from}"
-        );
-        let mut st = self.conn.prepare(&sql).map_err(|e| self.err(e))?;
-        let mut out: Vec<GraspRecord> = st
-            .query_map(params_from_iter(params.iter()), |r| {
-                let dofs: String = col(r, 4)?;
-                let wrist: String = col(r, 5)?;
-                let contacts: String = col(r, 6)?;
-                let fingers: String = col(r, 7)?;
-                let objectives: String = col(r, 10)?;
-                Ok(GraspRecord {
-                    id: Some(col(r, 0)?),
-                    run: Some(col(r, 1)?),
-                    hand: Some(col(r, 2)?),
-                    object: Some(col(r, 3)?),
-                    dofs: parse_json(&dofs, "dofs")?,
-                    wrist: parse_json::<WristRecord>(&wrist, "wrist")?,
-                    quality_input: parse_json(&contacts, "contacts")?,
-                    fingers: if fingers.is_empty() {
-                        Vec::new()
-                    } else {
-                        fingers.split(',').map(str::to_string).collect()
-                    },
-                    feasible: col(r, 8)?,
-                    violation: col(r, 9)?,
-                    objectives: parse_json(&objectives, "objectives")?,
-                    pareto_rank: col::<i64>(r, 11)? as usize,
-                    metrics: Vec::new(),
-                })
-            })
-            .map_err(|e| self.err(e))?
-            .collect::<rusqlite::Result<_>>()
+        let ids = self.select(q)?;
+        let mut st = self
+            .conn
+            .prepare_cached(
+                "SELECT g.id, g.run_id, h.name, o.name, d.dofs, d.wrist, d.contacts, g.fingers, g.feasible,
+                        g.violation, d.objectives, g.pareto_rank
+                 FROM grasps g JOIN hands h ON h.id = g.hand_id JOIN objects o ON o.id = g.object_id
+                      JOIN grasp_data d ON d.grasp_id = g.id WHERE g.id = ?1",
+            )
             .map_err(|e| self.err(e))?;
+        let mut out = Vec::with_capacity(ids.len());
+        for id in ids {
+            let g = st
+                .query_row([id], |r| {
+                    let dofs: String = col(r, 4)?;
+                    let wrist: String = col(r, 5)?;
+                    let contacts: String = col(r, 6)?;
+                    let fingers: String = col(r, 7)?;
+                    let objectives: String = col(r, 10)?;
+                    Ok(GraspRecord {
+                        id: Some(col(r, 0)?),
+                        run: Some(col(r, 1)?),
+                        hand: Some(col(r, 2)?),
+                        object: Some(col(r, 3)?),
+                        dofs: parse_json(&dofs, "dofs")?,
+                        wrist: parse_json::<WristRecord>(&wrist, "wrist")?,
+                        quality_input: parse_json(&contacts, "contacts")?,
+                        fingers: if fingers.is_empty() {
+                            Vec::new()
+                        } else {
+                            fingers.split(',').map(str::to_string).collect()
+                        },
+                        feasible: col(r, 8)?,
+                        violation: col(r, 9)?,
+                        objectives: parse_json(&objectives, "objectives")?,
+                        pareto_rank: col::<i64>(r, 11)? as usize,
+                        metrics: Vec::new(),
+                    })
+                })
+                .map_err(|e| self.err(e))?;
+            out.push(g);
+        }
         let mut st = self
             .conn
             .prepare_cached(
@@ -766,4 +840,48 @@ fn object_row(r: &rusqlite::Row<'_>) -> rusqlite::Result<ObjectRecord> {
         mu: col(r, 10)?,
         torque_scale: col(r, 11)?,
     })
+}
+
+/// Ids per `IN (...)` batch.
+const CHUNK: usize = 500;
+
+/// Intersection of sorted id lists.
+fn intersect(a: &[i64], b: &[i64]) -> Vec<i64> {
+    let (mut i, mut j, mut out) = (0, 0, Vec::with_capacity(a.len().min(b.len())));
+    while i < a.len() && j < b.len() {
+        match a[i].cmp(&b[j]) {
+            std::cmp::Ordering::Less => i += 1,
+            std::cmp::Ordering::Greater => j += 1,
+            std::cmp::Ordering::Equal => {
+                out.push(a[i]);
+                i += 1;
+                j += 1;
+            }
+        }
+    }
+    out
+}
+
+/// Union of sorted id lists.
+fn union(a: &[i64], b: &[i64]) -> Vec<i64> {
+    let mut out = Vec::with_capacity(a.len() + b.len());
+    out.extend_from_slice(a);
+    out.extend_from_slice(b);
+    out.sort_unstable();
+    out.dedup();
+    out
+}
+
+/// Sorted `a` minus sorted `b`.
+fn difference(a: &[i64], b: &[i64]) -> Vec<i64> {
+    let (mut j, mut out) = (0, Vec::with_capacity(a.len()));
+    for &x in a {
+        while j < b.len() && b[j] < x {
+            j += 1;
+        }
+        if j >= b.len() || b[j] != x {
+            out.push(x);
+        }
+    }
+    out
 }

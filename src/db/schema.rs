@@ -83,16 +83,19 @@ CREATE TABLE grasps (
     hand_id     INTEGER NOT NULL REFERENCES hands(id),
     object_id   INTEGER NOT NULL REFERENCES objects(id),
     config_key  INTEGER NOT NULL,
-    dofs        TEXT NOT NULL,
-    wrist       TEXT NOT NULL,
-    contacts    TEXT NOT NULL,
     n_contacts  INTEGER NOT NULL,
     fingers     TEXT NOT NULL,
     feasible    INTEGER NOT NULL,
     violation   REAL NOT NULL,
-    objectives  TEXT NOT NULL,
     pareto_rank INTEGER NOT NULL,
     UNIQUE (hand_id, object_id, config_key)
+);
+CREATE TABLE grasp_data (
+    grasp_id    INTEGER PRIMARY KEY REFERENCES grasps(id) ON DELETE CASCADE,
+    dofs        TEXT NOT NULL,
+    wrist       TEXT NOT NULL,
+    contacts    TEXT NOT NULL,
+    objectives  TEXT NOT NULL
 );
 CREATE INDEX grasps_run ON grasps(run_id);
 CREATE INDEX grasps_object ON grasps(object_id, hand_id);

@@ -142,29 +142,42 @@ pub(crate) fn insert_grasps(
     }
     ensure_kinds(tx, &names, kinds)?;
     let mut ins = tx.prepare_cached(
-        "INSERT INTO grasps(run_id, hand_id, object_id, config_key, dofs, wrist, contacts, n_contacts,
-                            fingers, feasible, violation, objectives, pareto_rank)
-         VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13)
+        "INSERT INTO grasps(run_id, hand_id, object_id, config_key, n_contacts, fingers, feasible,
+                            violation, pareto_rank)
+         VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)
          ON CONFLICT(hand_id, object_id, config_key) DO NOTHING",
+    )?;
+    let mut data = tx.prepare_cached(
+        "INSERT INTO grasp_data(grasp_id, dofs, wrist, contacts, objectives) VALUES (?1, ?2, ?3, ?4, ?5)",
     )?;
     let mut met = tx.prepare_cached(
         "INSERT INTO metrics(grasp_id, metric_id, value, status) VALUES (?1, ?2, ?3, ?4)",
     )?;
+    // Serialise in parallel before taking the table locks' time.
+    use rayon::prelude::*;
+    let text: Vec<[String; 4]> = grasps
+        .par_iter()
+        .map(|g| {
+            [
+                json(&g.dofs),
+                json(&g.wrist),
+                json(&g.quality_input),
+                json(&g.objectives),
+            ]
+        })
+        .collect();
+    let keys: Vec<i64> = grasps.par_iter().map(GraspRecord::config_key).collect();
     let mut new = 0;
-    for g in grasps {
+    for ((g, t), key) in grasps.iter().zip(&text).zip(&keys) {
         let n = ins.execute(params![
             run,
             hand,
             object,
-            g.config_key(),
-            json(&g.dofs),
-            json(&g.wrist),
-            json(&g.quality_input),
+            key,
             g.quality_input.contacts.len() as i64,
             g.fingers.join(","),
             g.feasible,
             g.violation,
-            json(&g.objectives),
             g.pareto_rank as i64
         ])?;
         if n == 0 {
@@ -172,6 +185,7 @@ pub(crate) fn insert_grasps(
         }
         new += 1;
         let id = tx.last_insert_rowid();
+        data.execute(params![id, t[0], t[1], t[2], t[3]])?;
         for m in &g.metrics {
             let kind = kinds.get(&m.metric).copied().unwrap_or_default();
             met.execute(params![

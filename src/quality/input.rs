@@ -36,7 +36,7 @@ pub struct ContactEntry {
     /// Friction coefficient.
     pub mu: Real,
     /// `hard` (default) or `soft`.
-    #[serde(default = "hard")]
+    #[serde(default = "hard", skip_serializing_if = "is_hard")]
     pub model: String,
     /// Torsional friction (m), for soft contacts.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -48,6 +48,10 @@ pub struct ContactEntry {
 
 fn hard() -> String {
     "hard".into()
+}
+
+fn is_hard(m: &str) -> bool {
+    m == "hard"
 }
 
 /// The whole file.
