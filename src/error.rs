@@ -138,6 +138,14 @@ pub enum Error {
         /// What went wrong.
         reason: String,
     },
+    /// A figure could not be drawn or written.
+    #[error("plot {path}: {reason}")]
+    Plot {
+        /// The output file.
+        path: PathBuf,
+        /// What went wrong.
+        reason: String,
+    },
     /// A `--where` filter does not parse or names an unknown column.
     #[error("filter '{filter}': {reason}")]
     Filter {

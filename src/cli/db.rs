@@ -86,7 +86,7 @@ pub struct Select {
 }
 
 impl Select {
-    fn query(&self) -> GraspQuery {
+    pub fn query(&self) -> GraspQuery {
         GraspQuery {
             id: None,
             run: self.run,

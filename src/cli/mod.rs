@@ -16,6 +16,7 @@ mod db;
 mod hand;
 mod object;
 mod plan;
+mod plot;
 mod quality;
 
 use clap::{Parser, Subcommand};
@@ -42,6 +43,9 @@ enum Command {
     Quality(quality::QualityArgs),
     /// Plan grasps with a particle swarm and print the archive (the Pareto front).
     Plan(plan::PlanArgs),
+    /// Figures: front, convergence, grasp, snapshots, metrics (PNG or SVG).
+    #[command(subcommand)]
+    Plot(plot::PlotCommand),
     /// Grasp databases: runs, grasps, show, export, merge, stats.
     #[command(subcommand)]
     Db(db::DbCommand),
@@ -57,6 +61,7 @@ pub fn run() -> anyhow::Result<()> {
         Command::Quality(a) => quality::run(a),
         Command::Plan(a) => plan::run(a),
         Command::Db(c) => db::run(c),
+        Command::Plot(c) => plot::run(c),
     }
 }
 

@@ -168,9 +168,10 @@ fn history_row(
         a.cv.total_cmp(&b.cv)
             .then_with(|| a.f[0].total_cmp(&b.f[0]))
     });
+    // The best archive member (least violation, then first objective), feasible or not, so
+    // early iterations show how far the swarm still is from touching.
     let snapshot = order
         .first()
-        .filter(|s| s.is_feasible())
         .map(|s| GraspRecord::brief(problem, &problem.grasp(&s.x, ws), 0));
     HistoryRow {
         iteration: p.iteration,

@@ -155,7 +155,7 @@ pub struct HistoryRow {
     pub best: Vec<Real>,
     /// Objective vectors of the archive (feasible ones first), for later indicators.
     pub front: Vec<Vec<Real>>,
-    /// The best grasp by the first objective at this iteration, if kept.
+    /// The best archive member at this iteration (least violation, then first objective).
     pub snapshot: Option<GraspRecord>,
 }
 

@@ -1,0 +1,178 @@
+//! The Pareto front of one or several runs: objectives on labelled axes, the non-dominated
+//! points joined, dominated archive members faint, the true front (benchmarks) in grey; for
+//! three or more objectives a matrix of pairwise projections.
+
+use super::{axis_label, color, e, range, DrawResult, Figure};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+/// One run's (or group's) points.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FrontSeries {
+    /// Legend entry.
+    pub name: String,
+    /// Non-dominated feasible objective vectors.
+    pub front: Vec<Vec<f64>>,
+    /// Other archive members (dominated or infeasible), drawn faint.
+    pub dominated: Vec<Vec<f64>>,
+}
+
+/// A front figure.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FrontFigure {
+    /// Title.
+    pub title: String,
+    /// Objective names (axis labels get units from [`axis_label`]).
+    pub labels: Vec<String>,
+    /// The series.
+    pub series: Vec<FrontSeries>,
+    /// The true front, if known.
+    pub reference: Option<Vec<Vec<f64>>>,
+}
+
+impl FrontFigure {
+    fn objectives(&self) -> usize {
+        self.labels.len().max(
+            self.series
+                .iter()
+                .flat_map(|s| s.front.iter().chain(&s.dominated))
+                .map(Vec::len)
+                .max()
+                .unwrap_or(2),
+        )
+    }
+
+    fn values(&self, k: usize) -> impl Iterator<Item = f64> + '_ {
+        self.series
+            .iter()
+            .flat_map(|s| s.front.iter().chain(&s.dominated))
+            .chain(self.reference.iter().flatten())
+            .filter_map(move |p| p.get(k).copied())
+    }
+
+    fn label(&self, k: usize) -> String {
+        self.labels
+            .get(k)
+            .map_or(format!("f{}", k + 1), |l| axis_label(l))
+    }
+
+    fn panel<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        (i, j): (usize, usize),
+        legend: bool,
+        font: u32,
+    ) -> DrawResult {
+        let (x0, x1) = range(self.values(i));
+        let (y0, y1) = range(self.values(j));
+        let mut chart = ChartBuilder::on(area)
+            .margin(8)
+            .x_label_area_size(font * 2 + 6)
+            .y_label_area_size(font * 3 + 20)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(e)?;
+        chart
+            .configure_mesh()
+            .x_desc(self.label(i))
+            .y_desc(self.label(j))
+            .label_style(("sans-serif", font))
+            .axis_desc_style(("sans-serif", font + 2))
+            .x_labels(6)
+            .y_labels(6)
+            .light_line_style(RGBColor(235, 235, 235))
+            .draw()
+            .map_err(e)?;
+        let pick = |p: &Vec<f64>| (p.get(i).copied(), p.get(j).copied());
+        if let Some(r) = &self.reference {
+            let mut pts: Vec<(f64, f64)> = r
+                .iter()
+                .filter_map(|p| match pick(p) {
+                    (Some(a), Some(b)) => Some((a, b)),
+                    _ => None,
+                })
+                .collect();
+            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let grey = RGBColor(150, 150, 150);
+            if self.objectives() == 2 {
+                chart
+                    .draw_series(LineSeries::new(pts, grey.stroke_width(2)))
+                    .map_err(e)?
+                    .label("true front")
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], grey));
+            } else {
+                chart
+                    .draw_series(pts.into_iter().map(|p| Pixel::new(p, grey)))
+                    .map_err(e)?;
+            }
+        }
+        for (k, s) in self.series.iter().enumerate() {
+            let c = color(k);
+            let faint = c.mix(0.25);
+            let dominated: Vec<(f64, f64)> = s
+                .dominated
+                .iter()
+                .filter_map(|p| match pick(p) {
+                    (Some(a), Some(b)) => Some((a, b)),
+                    _ => None,
+                })
+                .collect();
+            chart
+                .draw_series(
+                    dominated
+                        .into_iter()
+                        .map(|p| Circle::new(p, 3, faint.filled())),
+                )
+                .map_err(e)?;
+            let mut front: Vec<(f64, f64)> = s
+                .front
+                .iter()
+                .filter_map(|p| match pick(p) {
+                    (Some(a), Some(b)) => Some((a, b)),
+                    _ => None,
+                })
+                .collect();
+            front.sort_by(|a, b| a.0.total_cmp(&b.0).then(b.1.total_cmp(&a.1)));
+            if self.objectives() == 2 {
+                chart
+                    .draw_series(LineSeries::new(front.clone(), c.stroke_width(1)))
+                    .map_err(e)?;
+            }
+            let size = if front.len() > 2000 { 2 } else { 4 };
+            chart
+                .draw_series(front.into_iter().map(|p| Circle::new(p, size, c.filled())))
+                .map_err(e)?
+                .label(format!("{} ({} non-dominated)", s.name, s.front.len()))
+                .legend(move |(x, y)| Circle::new((x + 8, y), 4, c.filled()));
+        }
+        if legend {
+            chart
+                .configure_series_labels()
+                .position(SeriesLabelPosition::UpperRight)
+                .label_font(("sans-serif", font))
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK)
+                .draw()
+                .map_err(e)?;
+        }
+        Ok(())
+    }
+}
+
+impl Figure for FrontFigure {
+    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> DrawResult {
+        let area = area.titled(&self.title, ("sans-serif", 24)).map_err(e)?;
+        let m = self.objectives();
+        if m <= 2 {
+            return self.panel(&area, (0, 1), true, 15);
+        }
+        // Pairwise projections: panel (r, c) shows objective c against objective r.
+        let cells = area.split_evenly((m - 1, m - 1));
+        for r in 1..m {
+            for c in 0..r {
+                let cell = &cells[(r - 1) * (m - 1) + c];
+                self.panel(cell, (c, r), r == 1 && c == 0, 12)?;
+            }
+        }
+        Ok(())
+    }
+}

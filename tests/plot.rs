@@ -1,0 +1,212 @@
+//! Every figure kind renders from a small database (or a bench CSV) into PNG and SVG of the
+//! requested size, and is not blank; bad requests fail with one line and exit code 2.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn exe() -> &'static str {
+    env!("CARGO_BIN_EXE_graspswarm")
+}
+
+fn run(args: &[&str]) -> String {
+    let out = Command::new(exe()).args(args).output().unwrap();
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+/// Fraction of pixels that are not the white background.
+fn ink(png: &Path, w: u32, h: u32) -> f64 {
+    let img = image::open(png).unwrap().to_rgb8();
+    assert_eq!(img.dimensions(), (w, h), "{}", png.display());
+    let ink = img.pixels().filter(|p| p.0 != [255, 255, 255]).count();
+    ink as f64 / (w * h) as f64
+}
+
+fn svg_check(svg: &Path, w: u32, h: u32) -> usize {
+    let text = std::fs::read_to_string(svg).unwrap();
+    assert!(
+        text.contains(&format!("width=\"{w}\"")) && text.contains(&format!("height=\"{h}\"")),
+        "{}",
+        &text[..200.min(text.len())]
+    );
+    assert!(text.contains("<text"), "no text in {}", svg.display());
+    [
+        "<circle",
+        "<line",
+        "<polyline",
+        "<path",
+        "<polygon",
+        "<rect",
+    ]
+    .iter()
+    .map(|t| text.matches(t).count())
+    .sum()
+}
+
+fn fixture(name: &str) -> (PathBuf, PathBuf) {
+    let d = std::env::temp_dir().join(format!("graspswarm-plot-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    let db = d.join("g.db");
+    let s = db.to_str().unwrap();
+    for (seed, object) in [("1", "sphere"), ("2", "sphere"), ("3", "barrel")] {
+        run(&[
+            "plan",
+            "--db",
+            s,
+            "--particles",
+            "60",
+            "--iterations",
+            "20",
+            "--threads",
+            "1",
+            "--quiet",
+            "--seed",
+            seed,
+            "--object",
+            object,
+        ]);
+    }
+    (d, db)
+}
+
+#[test]
+fn every_kind_renders_to_png_and_svg() {
+    let (d, db) = fixture("kinds");
+    let s = db.to_str().unwrap();
+    let kinds: Vec<(&str, Vec<&str>, f64)> = vec![
+        ("front", vec!["--run", "1"], 0.01),
+        ("front-object", vec!["--object", "sphere"], 0.01),
+        ("convergence", vec![], 0.01),
+        ("grasp", vec!["--grasp", "1"], 0.03),
+        ("grasp-iso", vec!["--grasp", "2", "--views", "iso"], 0.03),
+        (
+            "snapshots",
+            vec!["--run", "1", "--iterations", "5,10,20"],
+            0.03,
+        ),
+        ("metrics", vec!["--where", "feasible = 1"], 0.02),
+    ];
+    for (name, extra, min_ink) in &kinds {
+        let kind = name.split('-').next().unwrap();
+        for (ext, w, h) in [("png", 900u32, 640u32), ("svg", 1000, 750)] {
+            let out = d.join(format!("{name}.{ext}"));
+            let mut args = vec!["plot", kind, "--db", s, "-o", out.to_str().unwrap()];
+            let (ws, hs) = (w.to_string(), h.to_string());
+            if ext == "png" {
+                args.extend(["--width", &ws, "--height", &hs]);
+            }
+            args.extend(extra.iter().copied());
+            let said = run(&args);
+            assert!(said.contains("wrote"), "{said}");
+            if ext == "png" {
+                let f = ink(&out, w, h);
+                assert!(f > *min_ink && f < 0.9, "{name}: ink {f}");
+            } else {
+                let shapes = svg_check(&out, w, h);
+                assert!(shapes > 20, "{name}: {shapes} shapes");
+            }
+        }
+    }
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn bench_front_csv_with_its_true_front() {
+    let d = std::env::temp_dir().join(format!("graspswarm-plot-csv-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    let csv = d.join("zdt1.csv");
+    run(&[
+        "bench",
+        "--problem",
+        "zdt1",
+        "--evaluations",
+        "2000",
+        "--runs",
+        "1",
+        "--front-out",
+        csv.to_str().unwrap(),
+    ]);
+    let png = d.join("zdt1.png");
+    run(&[
+        "plot",
+        "front",
+        "--csv",
+        csv.to_str().unwrap(),
+        "--problem",
+        "zdt1",
+        "-o",
+        png.to_str().unwrap(),
+    ]);
+    assert!(ink(&png, 1000, 750) > 0.01);
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn bad_plot_requests_fail_cleanly() {
+    let (d, db) = fixture("bad");
+    let s = db.to_str().unwrap();
+    let out_bmp = d.join("x.bmp");
+    let missing = d.join("no/such/folder/x.png");
+    for args in [
+        vec![
+            "plot",
+            "front",
+            "--db",
+            s,
+            "--run",
+            "1",
+            "-o",
+            out_bmp.to_str().unwrap(),
+        ],
+        vec!["plot", "front", "--db", s, "--run", "99"],
+        vec![
+            "plot", "grasp", "--db", s, "--grasp", "1", "--views", "sideways",
+        ],
+        vec!["plot", "grasp", "--db", s, "--grasp", "100000"],
+        vec![
+            "plot",
+            "snapshots",
+            "--db",
+            s,
+            "--run",
+            "1",
+            "--iterations",
+            "500",
+        ],
+        vec![
+            "plot",
+            "metrics",
+            "--db",
+            s,
+            "--metrics",
+            "stability,beauty",
+        ],
+        vec![
+            "plot",
+            "front",
+            "--db",
+            s,
+            "--run",
+            "1",
+            "-o",
+            missing.to_str().unwrap(),
+        ],
+        vec!["plot", "front", "--db", s, "--run", "1", "--width", "10"],
+    ] {
+        let out = Command::new(exe()).args(&args).output().unwrap();
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.starts_with("error: ") && err.trim().lines().count() == 1,
+            "{args:?}: {err}"
+        );
+    }
+    std::fs::remove_dir_all(&d).unwrap();
+}
