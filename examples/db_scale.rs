@@ -159,12 +159,66 @@ fn main() {
         size as f64 / stored as f64
     );
     query(&db, stored);
+    plots(&db, &dir);
     drop(db);
     if std::env::var_os("KEEP").is_some() {
         eprintln!("kept {}", path.display());
     } else {
         std::fs::remove_dir_all(&dir).unwrap();
     }
+}
+
+/// Time figures over the first run's 100,000 grasps: the metric matrix and a front.
+fn plots(db: &Database, dir: &std::path::Path) {
+    use graspswarm::plot::{render, FrontFigure, FrontSeries, MetricsFigure, Size};
+    let t = Instant::now();
+    let table = db
+        .grasps(&GraspQuery {
+            run: Some(1),
+            ..Default::default()
+        })
+        .unwrap();
+    let names = ["stability", "mngf", "epsilon-l1", "sigma-min"];
+    let cols: Vec<usize> = names.iter().map(|n| table.column(n).unwrap()).collect();
+    let rows: Vec<Vec<Option<f64>>> = table
+        .rows
+        .iter()
+        .map(|r| cols.iter().map(|c| r[*c].as_f64()).collect())
+        .collect();
+    let n = rows.len();
+    let fig = MetricsFigure {
+        title: "metrics".into(),
+        names: names.iter().map(|s| s.to_string()).collect(),
+        rows,
+        max_points: 20_000,
+    };
+    render(&fig, &dir.join("metrics.png"), Size::default()).unwrap();
+    println!(
+        "plot metrics (4 x 4 matrix) of {n} grasps from the database: {:.3} s (target 2 s)",
+        t.elapsed().as_secs_f64()
+    );
+    let t = Instant::now();
+    let front: Vec<Vec<f64>> = table
+        .rows
+        .iter()
+        .map(|r| vec![r[cols[0]].as_f64().unwrap(), r[cols[1]].as_f64().unwrap()])
+        .collect();
+    let nd = graspswarm::benchmarks::nondominated(&front);
+    let fig = FrontFigure {
+        title: "front".into(),
+        labels: vec!["stability".into(), "mngf".into()],
+        series: vec![FrontSeries {
+            name: "synthetic".into(),
+            front: nd,
+            dominated: front,
+        }],
+        reference: None,
+    };
+    render(&fig, &dir.join("front.png"), Size::default()).unwrap();
+    println!(
+        "plot front of {n} grasps: {:.3} s (target 2 s)",
+        t.elapsed().as_secs_f64()
+    );
 }
 
 /// Time the filtered listing, as `db grasps --where` runs it (query and table text).
