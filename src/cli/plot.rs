@@ -40,6 +40,9 @@ pub enum PlotCommand {
         /// Every done run on this object, coloured by run.
         #[arg(long)]
         object: Option<String>,
+        /// With --object: only runs of this algorithm.
+        #[arg(long)]
+        algorithm: Option<String>,
         /// A front CSV (`bench --front-out`) instead of a database.
         #[arg(long, conflicts_with = "db")]
         csv: Option<PathBuf>,
@@ -60,6 +63,9 @@ pub enum PlotCommand {
         /// Only runs on this object.
         #[arg(long)]
         object: Option<String>,
+        /// Only runs of this algorithm.
+        #[arg(long)]
+        algorithm: Option<String>,
         #[command(flatten)]
         common: Common,
     },
@@ -204,6 +210,7 @@ pub fn run(cmd: PlotCommand) -> Result<()> {
             db,
             run,
             object,
+            algorithm,
             csv,
             problem,
             common,
@@ -274,6 +281,7 @@ pub fn run(cmd: PlotCommand) -> Result<()> {
                         .runs()?
                         .into_iter()
                         .filter(|r| &r.object == o && r.status == "done")
+                        .filter(|r| algorithm.as_ref().is_none_or(|a| &r.algorithm == a))
                         .collect(),
                     (None, None) => bail!("give --run ID or --object NAME"),
                 };
@@ -282,7 +290,7 @@ pub fn run(cmd: PlotCommand) -> Result<()> {
                 }
                 let labels = runs[0].objectives.clone();
                 if runs.iter().any(|r| r.objectives != labels) {
-                    bail!("the runs have different objectives; plot them separately");
+                    bail!("the runs have different objectives; choose with --algorithm or --run");
                 }
                 let series = runs
                     .iter()
@@ -303,6 +311,7 @@ pub fn run(cmd: PlotCommand) -> Result<()> {
             db,
             runs,
             object,
+            algorithm,
             common,
         } => {
             let db = Database::open_read_only(&db)?;
@@ -323,6 +332,7 @@ pub fn run(cmd: PlotCommand) -> Result<()> {
                     .filter(|r| {
                         r.status == "done" && object.as_ref().is_none_or(|o| &r.object == o)
                     })
+                    .filter(|r| algorithm.as_ref().is_none_or(|a| &r.algorithm == a))
                     .collect(),
             };
             if chosen.is_empty() {
