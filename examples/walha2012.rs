@@ -6,7 +6,7 @@
 //!    `paper` contact mode, fixed wrist: the best fitness at iterations 5, 20, 35 and 50, the
 //!    fingers in contact at the end, and the wall time (median of 5 seeds, one thread).
 //! 2. The extension: `close` mode and `smpso` on (stability, mngf), its Pareto front's
-//!    hypervolume (reference point stability 1, mngf 5 N) against the single-objective result
+//!    hypervolume (reference point stability 1, mngf 10 m|g|) against the single-objective result
 //!    and against random search with the same number of evaluations.
 //!
 //! Writes a Markdown table to OUT.md (default `papers/walha2012/results.md`).
@@ -27,16 +27,34 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 fn problem(object: &str, mode: ContactMode, objectives: &[&str]) -> GraspProblem {
+    // The paper's setup approaches from straight above; the extension uses the default
+    // (45 degrees from above), where the cube has feasible grasps.
+    let wrist = if mode == ContactMode::Paper {
+        graspswarm::grasp::WristMode::Fixed {
+            approach: graspswarm::math::UnitVec3::new_normalize(-graspswarm::math::Vec3::z()),
+        }
+    } else {
+        GraspSettings::default().wrist
+    };
     let settings = GraspSettings {
         contacts: mode,
+        wrist,
         objectives: objectives.iter().map(|s| s.to_string()).collect(),
         ..Default::default()
     };
     GraspProblem::new(human_hand(), Object::builtin(object).unwrap(), settings).unwrap()
 }
 
-fn front_hv(points: &[Vec<f64>]) -> f64 {
-    hypervolume(points, &[1.0, 5.0])
+/// Hypervolume against stability 1 and mngf 10 m|g| (the `plan` command's default reference),
+/// counting only points that dominate the reference.
+fn front_hv(points: &[Vec<f64>], weight: f64) -> f64 {
+    let r = [1.0, 10.0 * weight];
+    let inside: Vec<Vec<f64>> = points
+        .iter()
+        .filter(|p| p[0] < r[0] && p[1] < r[1])
+        .cloned()
+        .collect();
+    hypervolume(&inside, &r)
 }
 
 fn main() {
@@ -106,11 +124,12 @@ fn main() {
         "\n## The extension: smpso on (stability, mngf), close mode, 100 x 50\n"
     )
     .unwrap();
-    writeln!(md, "Hypervolume with reference point (stability 1, mngf 5 N) over the feasible archive; seed 1, two threads. The single-objective row is pso on stability (close mode), scored on both objectives; random search draws as many uniform pre-shapes as smpso evaluates.\n").unwrap();
+    writeln!(md, "Hypervolume with reference point (stability 1, mngf 10 m|g|, ten times the object's weight) over the feasible archive; seed 1, two threads. The single-objective row is pso on stability (close mode), scored on both objectives; random search draws as many uniform pre-shapes as smpso evaluates.\n").unwrap();
     writeln!(md, "| object | smpso front size | smpso HV | pso (stability only) HV | random search HV | smpso wall s |").unwrap();
     writeln!(md, "|---|---|---|---|---|---|").unwrap();
     for object in ["sphere", "cube", "barrel"] {
         let p = problem(object, ContactMode::Close, &["stability", "mngf"]);
+        let weight = p.context().mass * p.context().gravity.norm();
         let driver = Driver {
             threads: 2,
             ..Driver::new(Termination::iterations(50))
@@ -131,7 +150,7 @@ fn main() {
         let mut ws = p.new_workspace();
         let cv = p.evaluate(&r1.archive[0].x, &mut f, &mut ws);
         let single = if cv <= 0.0 {
-            front_hv(&[f.clone()])
+            front_hv(&[f.clone()], weight)
         } else {
             0.0
         };
@@ -160,9 +179,9 @@ fn main() {
             md,
             "| {object} | {} | {:.4} | {:.4} | {:.4} | {:.2} |",
             feasible.len(),
-            front_hv(&feasible),
+            front_hv(&feasible, weight),
             single,
-            front_hv(&nd),
+            front_hv(&nd, weight),
             secs
         )
         .unwrap();

@@ -279,7 +279,12 @@ fn commands_show_export_merge_stats() {
     let contacts = d.join("contacts.json");
     std::fs::write(&contacts, &show[json_start..]).unwrap();
     let q = run(&["quality", "--contacts", &s(&contacts), "--metrics", "mngf"]);
-    assert!(q.contains(&format!("{stored:.6}")), "{q} vs {stored}");
+    let q: serde_json::Value = serde_json::from_str(&q).unwrap();
+    let got = q[0]["value"].as_f64().unwrap();
+    assert!(
+        (got - stored).abs() <= 1e-9 * stored.abs(),
+        "{got} vs {stored}"
+    );
     // export: CSV has a header and one line per grasp; JSON parses back to records.
     let n = Database::open_read_only(&a)
         .unwrap()

@@ -174,3 +174,34 @@ fn plan_command_table_json_and_errors() {
         );
     }
 }
+
+#[test]
+fn defaults_give_ten_distinct_non_dominated_feasible_grasps_on_each_object() {
+    // The `plan` defaults: smpso, 100 particles, 50 iterations, (stability, mngf), close
+    // mode, the default fixed wrist, seed 1.
+    for object in ["sphere", "cube", "barrel"] {
+        let p = problem(object, ContactMode::Close, &["stability", "mngf"]);
+        let driver = Driver {
+            threads: 2,
+            ..Driver::new(Termination::iterations(50))
+        };
+        let (_, r) = driver.run(&Smpso::default(), &p, 1, &mut []);
+        let feasible: Vec<&graspswarm::mopso::Solution> =
+            r.archive.iter().filter(|s| s.is_feasible()).collect();
+        // Distinct and mutually non-dominated.
+        for (i, a) in feasible.iter().enumerate() {
+            for b in &feasible[i + 1..] {
+                assert_ne!(a.f, b.f, "{object}: duplicate objectives");
+                assert_eq!(
+                    graspswarm::mopso::pareto(&a.f, &b.f),
+                    graspswarm::mopso::Dominance::Neither
+                );
+            }
+        }
+        assert!(
+            feasible.len() >= 10,
+            "{object}: {} feasible",
+            feasible.len()
+        );
+    }
+}

@@ -13,12 +13,12 @@ rm -f "$db"*
 run=0
 for object in sphere cube barrel; do
   $gs plan --quiet --db "$db" --object $object --algorithm pso --objectives stability \
-    --contact-mode paper --particles 100 --iterations 50 --seed 1 >/dev/null
+    --contact-mode paper --approach 0,0,-1 --particles 100 --iterations 50 --seed 1 >/dev/null
   run=$((run + 1))
   $gs plot snapshots --db "$db" --run $run --iterations 5,20,35,50 --width 1600 --height 600 \
     --title "paper's PSO (stability, paper contacts): $object, run $run" -o "$out/snapshots_$object.png"
 done
-for object in sphere barrel; do
+for object in sphere cube barrel; do
   for seed in 1 2 3 4 5; do
     $gs plan --quiet --db "$db" --object $object --seed $seed >/dev/null
   done
@@ -27,10 +27,8 @@ for object in sphere barrel; do
   $gs plot convergence --db "$db" --object $object --algorithm smpso --title "smpso on $object: 5 seeds" \
     -o "$out/convergence_$object.png"
 done
-# The cube needs the wrist searched and a larger budget.
-$gs plan --quiet --db "$db" --object cube --wrist free --iterations 150 --seed 1 >/dev/null
-cube_run=$($gs db runs "$db" --format csv | tail -1 | cut -d, -f1)
-$gs plot front --db "$db" --run "$cube_run" --title "smpso, free wrist, 150 iterations: cube" -o "$out/front_cube_free_wrist.png"
+# The first non-dominated cube grasp of the first smpso run on the cube.
+cube_run=$($gs db runs "$db" --format csv | awk -F, '$6 == "cube" && $7 == "smpso" {print $1; exit}')
 $gs plot grasp --db "$db" --grasp "$($gs db grasps "$db" --run "$cube_run" --pareto --limit 1 --format csv | tail -1 | cut -d, -f1)" \
-  --width 1500 --height 650 -o "$out/grasp_cube_free_wrist.png"
+  --width 1500 --height 650 -o "$out/grasp_cube.png"
 rm -f "$db"*

@@ -44,8 +44,9 @@ pub struct PlanArgs {
     /// Wrist: fixed (approach along --approach) or free (searched).
     #[arg(long, default_value = "fixed", value_parser = ["fixed", "free"])]
     wrist: String,
-    /// Approach direction for the fixed wrist, `x,y,z` (hand toward object).
-    #[arg(long, default_value = "0,0,-1", allow_hyphen_values = true)]
+    /// Approach direction for the fixed wrist, `x,y,z` (hand toward object; the default is
+    /// from above at 45 degrees, `0,0,-1` is straight down).
+    #[arg(long, default_value = "0,1,-1", allow_hyphen_values = true)]
     approach: String,
     /// Contact mode: close (fingers close to first touch) or paper (fingertips as placed).
     #[arg(long, default_value = "close", value_parser = ["close", "paper"])]

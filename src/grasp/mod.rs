@@ -48,6 +48,12 @@ pub enum WristMode {
     Free,
 }
 
+/// The default approach (world, hand toward object): from above at 45 degrees. Straight down
+/// (`[0, 0, -1]`, the paper's view) the proximal phalanges meet a cube's top edges before the
+/// fingertips reach its sides, and no feasible cube grasp is found; from 45 degrees the
+/// fingertips reach two faces.
+pub const DEFAULT_APPROACH: [Real; 3] = [0.0, 1.0, -1.0];
+
 /// How contacts arise.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ContactMode {
@@ -82,7 +88,7 @@ impl Default for GraspSettings {
     fn default() -> Self {
         GraspSettings {
             wrist: WristMode::Fixed {
-                approach: UnitVec3::new_normalize(-Vec3::z()),
+                approach: UnitVec3::new_normalize(Vec3::from(DEFAULT_APPROACH)),
             },
             contacts: ContactMode::Close,
             objectives: vec!["stability".into(), "mngf".into()],
