@@ -3,7 +3,7 @@
 use anyhow::{bail, Result};
 use clap::Args;
 use graspswarm::quality::input::ContactsFile;
-use graspswarm::quality::{metric_by_name, metric_names, Status, TaskSet};
+use graspswarm::quality::{metric_by_name, metric_names, TaskSet};
 use serde_json::json;
 
 #[derive(Args, Debug)]
@@ -23,16 +23,6 @@ pub struct QualityArgs {
     /// Output format.
     #[arg(long, default_value = "json", value_parser = ["json", "table"])]
     format: String,
-}
-
-fn status_name(s: Status) -> &'static str {
-    match s {
-        Status::Ok => "ok",
-        Status::NotForceClosure => "not_force_closure",
-        Status::Infeasible => "infeasible",
-        Status::Inaccurate => "inaccurate",
-        Status::NotApplicable => "not_applicable",
-    }
 }
 
 pub fn run(args: QualityArgs) -> Result<()> {
@@ -69,7 +59,7 @@ pub fn run(args: QualityArgs) -> Result<()> {
     }
     for e in &evaluators {
         let v = e.evaluate(&contacts, &ctx);
-        let status = status_name(v.status);
+        let status = v.status.name();
         if args.format == "table" {
             let val = v.value.map_or("-".to_string(), |x| format!("{x:.9}"));
             outln!(out, "{:<14} {:>16}  {}", e.name(), val, status);

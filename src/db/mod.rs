@@ -75,7 +75,8 @@ struct Header {
     objects: i64,
 }
 
-fn read_header(path: &Path) -> Result<Header> {
+/// A read-only connection that waits for writers.
+fn read_only(path: &Path) -> Result<Connection> {
     let conn = Connection::open_with_flags(
         path,
         OpenFlags::SQLITE_OPEN_READ_ONLY | OpenFlags::SQLITE_OPEN_NO_MUTEX,
@@ -83,6 +84,11 @@ fn read_header(path: &Path) -> Result<Header> {
     .map_err(|e| db_err(path, e))?;
     conn.busy_timeout(BUSY_TIMEOUT)
         .map_err(|e| db_err(path, e))?;
+    Ok(conn)
+}
+
+fn read_header(path: &Path) -> Result<Header> {
+    let conn = read_only(path)?;
     let not_db = |e: rusqlite::Error| {
         db_err(
             path,
@@ -186,13 +192,7 @@ impl Database {
             // An older schema: bring it up to date first (writes), then read.
             drop(Database::open(path)?);
         }
-        let conn = Connection::open_with_flags(
-            path,
-            OpenFlags::SQLITE_OPEN_READ_ONLY | OpenFlags::SQLITE_OPEN_NO_MUTEX,
-        )
-        .map_err(|e| db_err(path, e))?;
-        conn.busy_timeout(BUSY_TIMEOUT)
-            .map_err(|e| db_err(path, e))?;
+        let conn = read_only(path)?;
         conn.execute_batch("PRAGMA cache_size = -131072;")
             .map_err(|e| db_err(path, e))?;
         let mut db = Database {

@@ -776,54 +776,47 @@ impl Database {
                 (status, particles, iterations, host, pid, error),
             ));
         }
-        let path = self.path.clone();
-        let mut kinds = self.kinds.clone();
-        let tx = self
-            .conn
-            .transaction_with_behavior(rusqlite::TransactionBehavior::Immediate)
-            .map_err(|e| super::db_err(&path, e))?;
-        let e = |e: rusqlite::Error| super::db_err(&path, e);
-        for (run, hand, object, history, grasps, extra) in &plan {
-            let h = upsert_hand(&tx, hand).map_err(e)?;
-            let o = upsert_object(&tx, object).map_err(e)?;
-            tx.execute(
-                "INSERT INTO runs(started, finished, version, command, config, seed, algorithm, particles,
-                                  iterations, objectives, reference, hand_id, object_id, status, host, pid,
-                                  evaluations, seconds, grasps, new_grasps, error)
-                 VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17, ?18, ?19, ?20, ?21)",
-                params![
-                    run.started, run.finished, run.version, run.command, run.config, run.seed as i64,
-                    run.algorithm, extra.1, extra.2,
-                    serde_json::to_string(&run.objectives).unwrap_or_default(),
-                    run.reference.as_ref().map(|r| serde_json::to_string(r).unwrap_or_default()),
-                    h, o, extra.0, extra.3, extra.4, run.evaluations, run.seconds, run.grasps,
-                    run.new_grasps, extra.5
-                ],
-            )
-            .map_err(e)?;
-            let id = tx.last_insert_rowid();
-            for row in history {
+        self.write(|tx, kinds| {
+            for (run, hand, object, history, grasps, extra) in &plan {
+                let h = upsert_hand(tx, hand)?;
+                let o = upsert_object(tx, object)?;
                 tx.execute(
-                    "INSERT INTO history(run_id, iteration, evaluations, archive_size, feasible, hypervolume,
-                                         best, front, snapshot) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)",
+                    "INSERT INTO runs(started, finished, version, command, config, seed, algorithm, particles,
+                                      iterations, objectives, reference, hand_id, object_id, status, host, pid,
+                                      evaluations, seconds, grasps, new_grasps, error)
+                     VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17, ?18, ?19, ?20, ?21)",
                     params![
-                        id, row.iteration as i64, row.evaluations as i64, row.archive_size as i64,
-                        row.feasible as i64, row.hypervolume,
-                        serde_json::to_string(&row.best).unwrap_or_default(),
-                        serde_json::to_string(&row.front).unwrap_or_default(),
-                        row.snapshot.as_ref().map(|s| serde_json::to_string(s).unwrap_or_default())
+                        run.started, run.finished, run.version, run.command, run.config, run.seed as i64,
+                        run.algorithm, extra.1, extra.2,
+                        serde_json::to_string(&run.objectives).unwrap_or_default(),
+                        run.reference.as_ref().map(|r| serde_json::to_string(r).unwrap_or_default()),
+                        h, o, extra.0, extra.3, extra.4, run.evaluations, run.seconds, run.grasps,
+                        run.new_grasps, extra.5
                     ],
                 )
-                .map_err(e)?;
+                ?;
+                let id = tx.last_insert_rowid();
+                for row in history {
+                    tx.execute(
+                        "INSERT INTO history(run_id, iteration, evaluations, archive_size, feasible, hypervolume,
+                                             best, front, snapshot) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)",
+                        params![
+                            id, row.iteration as i64, row.evaluations as i64, row.archive_size as i64,
+                            row.feasible as i64, row.hypervolume,
+                            serde_json::to_string(&row.best).unwrap_or_default(),
+                            serde_json::to_string(&row.front).unwrap_or_default(),
+                            row.snapshot.as_ref().map(|s| serde_json::to_string(s).unwrap_or_default())
+                        ],
+                    )
+                    ?;
+                }
+                let new = insert_grasps(tx, id, h, o, grasps, kinds)?;
+                summary.runs += 1;
+                summary.grasps += grasps.len();
+                summary.new_grasps += new;
             }
-            let new = insert_grasps(&tx, id, h, o, grasps, &mut kinds).map_err(e)?;
-            summary.runs += 1;
-            summary.grasps += grasps.len();
-            summary.new_grasps += new;
-        }
-        tx.commit().map_err(e)?;
-        self.kinds = kinds;
-        Ok(summary)
+            Ok(summary)
+        })
     }
 }
 

@@ -8,7 +8,7 @@ use crate::math::{Iso3, Real};
 use crate::mopso::{dominance, Dominance};
 use crate::object::{Object, Shape};
 use crate::quality::input::ContactsFile;
-use crate::quality::{metric_by_name, metric_names, Status};
+use crate::quality::{metric_by_name, metric_names};
 use serde::{Deserialize, Serialize};
 
 /// 64-bit FNV-1a over bytes: the content identity of hands and objects (stable across
@@ -200,17 +200,6 @@ pub struct MetricRecord {
     pub status: String,
 }
 
-/// The name of a status as stored.
-pub fn status_name(s: Status) -> &'static str {
-    match s {
-        Status::Ok => "ok",
-        Status::NotForceClosure => "not_force_closure",
-        Status::Infeasible => "infeasible",
-        Status::Inaccurate => "inaccurate",
-        Status::NotApplicable => "not_applicable",
-    }
-}
-
 /// A grasp: configuration, contacts, feasibility, rank and every metric.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct GraspRecord {
@@ -276,7 +265,7 @@ impl GraspRecord {
                 .map(|(n, v)| MetricRecord {
                     metric: n.clone(),
                     value: v.value,
-                    status: status_name(v.status).into(),
+                    status: v.status.name().into(),
                 })
                 .collect(),
         }
@@ -293,7 +282,7 @@ impl GraspRecord {
                 MetricRecord {
                     metric: m.name().to_string(),
                     value: v.value,
-                    status: status_name(v.status).into(),
+                    status: v.status.name().into(),
                 }
             })
             .collect();

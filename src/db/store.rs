@@ -200,7 +200,7 @@ pub(crate) fn insert_grasps(
 }
 
 impl Database {
-    fn write<T>(
+    pub(crate) fn write<T>(
         &mut self,
         f: impl FnOnce(&Transaction<'_>, &mut HashMap<String, i64>) -> rusqlite::Result<T>,
     ) -> Result<T> {

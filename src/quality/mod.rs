@@ -74,6 +74,20 @@ pub enum Status {
     NotApplicable,
 }
 
+impl Status {
+    /// The status's name as written in files (`ok`, `not_force_closure`, `infeasible`,
+    /// `inaccurate`, `not_applicable`), the same as its serde name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Status::Ok => "ok",
+            Status::NotForceClosure => "not_force_closure",
+            Status::Infeasible => "infeasible",
+            Status::Inaccurate => "inaccurate",
+            Status::NotApplicable => "not_applicable",
+        }
+    }
+}
+
 /// A metric's value and status; `value` is `None` unless the status carries one.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct MetricValue {
