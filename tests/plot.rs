@@ -73,6 +73,24 @@ fn fixture(name: &str) -> (PathBuf, PathBuf) {
             object,
         ]);
     }
+    run(&[
+        "plan",
+        "--db",
+        s,
+        "--particles",
+        "40",
+        "--iterations",
+        "10",
+        "--threads",
+        "1",
+        "--quiet",
+        "--seed",
+        "4",
+        "--objectives",
+        "stability,mngf,isotropy",
+        "--object",
+        "cube",
+    ]);
     (d, db)
 }
 
@@ -82,6 +100,7 @@ fn every_kind_renders_to_png_and_svg() {
     let s = db.to_str().unwrap();
     let kinds: Vec<(&str, Vec<&str>, f64)> = vec![
         ("front", vec!["--run", "1"], 0.01),
+        ("front-three", vec!["--run", "4"], 0.01),
         ("front-object", vec!["--object", "sphere"], 0.01),
         ("convergence", vec![], 0.01),
         ("grasp", vec!["--grasp", "1"], 0.03),

@@ -145,12 +145,15 @@ fn run_series(db: &Database, run: &RunSummary) -> Result<FrontSeries> {
         .map(|i| if i < last.feasible { 0.0 } else { 1.0 })
         .collect();
     let ranks = graspswarm::db::record::pareto_ranks(&last.front, &cv);
+    // Objectives are stored minimised; show higher-is-better metrics with their own sign.
+    let signs = natural_signs(&run.objectives);
+    let natural = |f: &Vec<f64>| -> Vec<f64> { f.iter().zip(&signs).map(|(v, s)| v * s).collect() };
     let (mut front, mut dominated) = (Vec::new(), Vec::new());
     for ((f, r), c) in last.front.iter().zip(&ranks).zip(&cv) {
         if *r == 0 && *c <= 0.0 {
-            front.push(f.clone());
+            front.push(natural(f));
         } else {
-            dominated.push(f.clone());
+            dominated.push(natural(f));
         }
     }
     Ok(FrontSeries {
@@ -158,6 +161,19 @@ fn run_series(db: &Database, run: &RunSummary) -> Result<FrontSeries> {
         front,
         dominated,
     })
+}
+
+/// -1 for objectives that are negated higher-is-better metrics, else 1.
+fn natural_signs(objectives: &[String]) -> Vec<f64> {
+    objectives
+        .iter()
+        .map(
+            |o| match graspswarm::quality::metric_by_name(o).map(|m| m.direction()) {
+                Some(graspswarm::quality::Direction::Higher) => -1.0,
+                _ => 1.0,
+            },
+        )
+        .collect()
 }
 
 fn rebuild_object(db: &Database, run: i64) -> Option<Object> {
@@ -349,10 +365,14 @@ pub fn run(cmd: PlotCommand) -> Result<()> {
                     r.objectives.join(", ")
                 );
                 let h: Vec<HistoryRow> = db.history(r.id)?;
+                let signs = natural_signs(&r.objectives);
                 let run = ConvergenceRun {
                     evaluations: h.iter().map(|x| x.evaluations as f64).collect(),
                     hypervolume: h.iter().map(|x| x.hypervolume).collect(),
-                    best: h.iter().map(|x| x.best.clone()).collect(),
+                    best: h
+                        .iter()
+                        .map(|x| x.best.iter().zip(&signs).map(|(v, s)| v * s).collect())
+                        .collect(),
                 };
                 match groups.iter_mut().find(|(k, _)| *k == key) {
                     Some((_, g)) => g.runs.push(run),
