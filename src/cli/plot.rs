@@ -110,8 +110,8 @@ pub enum PlotCommand {
         /// Metrics (default: every stored metric with values).
         #[arg(long)]
         metrics: Option<String>,
-        /// At most this many points drawn per panel (correlations use all).
-        #[arg(long, default_value_t = 20_000)]
+        /// At most this many points drawn per panel, an even stride (correlations use all).
+        #[arg(long, default_value_t = 2_000)]
         max_points: usize,
         #[command(flatten)]
         common: Common,
