@@ -562,3 +562,56 @@ fn two_writers_at_once_both_succeed() {
     }
     std::fs::remove_dir_all(&d).unwrap();
 }
+
+#[test]
+fn an_empty_sqlite_file_is_migrated_to_the_current_schema() {
+    let d = tmp("migrate");
+    let f = d.join("empty.db");
+    {
+        // A valid SQLite file with no schema (version 0).
+        let c = rusqlite::Connection::open(&f).unwrap();
+        c.execute_batch("PRAGMA user_version = 0; VACUUM;").unwrap();
+    }
+    let db = Database::open(&f).unwrap();
+    let c = db.connection();
+    let version: i32 = c
+        .query_row("PRAGMA user_version", [], |r| r.get(0))
+        .unwrap();
+    let app: i32 = c
+        .query_row("PRAGMA application_id", [], |r| r.get(0))
+        .unwrap();
+    let fk: i32 = c
+        .query_row("PRAGMA foreign_keys", [], |r| r.get(0))
+        .unwrap();
+    let mode: String = c
+        .query_row("PRAGMA journal_mode", [], |r| r.get(0))
+        .unwrap();
+    assert_eq!(
+        (version, app, fk, mode.as_str()),
+        (
+            graspswarm::db::schema::SCHEMA_VERSION,
+            graspswarm::db::schema::APPLICATION_ID,
+            1,
+            "wal"
+        )
+    );
+    // Every metric has a kind, and the view has a column for each.
+    let kinds = db.metric_kinds();
+    assert_eq!(kinds.len(), graspswarm::quality::metric_names().len());
+    let cols: Vec<String> = c
+        .prepare("SELECT name FROM pragma_table_info('grasp_view')")
+        .unwrap()
+        .query_map([], |r| r.get(0))
+        .unwrap()
+        .map(|r| r.unwrap())
+        .collect();
+    for (_, k) in &kinds {
+        assert!(cols.contains(k), "{k} not in {cols:?}");
+    }
+    drop(db);
+    // Opening again changes nothing.
+    let before = std::fs::read(&f).unwrap();
+    drop(Database::open(&f).unwrap());
+    assert_eq!(std::fs::read(&f).unwrap().len(), before.len());
+    std::fs::remove_dir_all(&d).unwrap();
+}
