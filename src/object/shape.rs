@@ -94,12 +94,28 @@ fn box2(x: Real, z: Real, a: Real, b: Real) -> (Real, [Real; 2], [Real; 2]) {
     }
 }
 
+/// Cube root by a bit-level first guess and Newton steps: full double precision, several
+/// times faster here than `f64::cbrt` (which this toolchain routes to a software libm).
+#[inline]
+fn cbrt(x: Real) -> Real {
+    if x == 0.0 || !x.is_finite() {
+        return x;
+    }
+    let a = x.abs();
+    // Dividing the exponent by three: within about 5 % of the root.
+    let mut y = f64::from_bits(a.to_bits() / 3 + 0x2A9F_7893_782D_A1CE);
+    for _ in 0..5 {
+        y = (2.0 * y + a / (y * y)) / 3.0;
+    }
+    y.copysign(x)
+}
+
 /// Real roots of `z^3 + p z + q = 0`.
 fn depressed_cubic(p: Real, q: Real, out: &mut [Real; 3]) -> usize {
     let disc = q * q / 4.0 + p * p * p / 27.0;
     if disc > 0.0 {
         let s = disc.sqrt();
-        out[0] = (-q / 2.0 + s).cbrt() + (-q / 2.0 - s).cbrt();
+        out[0] = cbrt(-q / 2.0 + s) + cbrt(-q / 2.0 - s);
         1
     } else if p == 0.0 {
         out[0] = 0.0;
@@ -336,6 +352,24 @@ fn lift(p: &Vec3, rho: Real, d: Real, q: [Real; 2], n: [Real; 2]) -> SurfacePoin
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn fast_cube_root_is_exact_to_rounding() {
+        let mut x = 1e-300;
+        while x < 1e300 {
+            for v in [x, -x, 1.5 * x, 7.77 * x] {
+                let (got, want) = (cbrt(v), v.cbrt());
+                assert!(
+                    (got - want).abs() <= 4.0 * f64::EPSILON * want.abs(),
+                    "{v}: {got} vs {want}"
+                );
+            }
+            x *= 13.7;
+        }
+        assert_eq!(cbrt(27.0).to_bits(), 3f64.to_bits());
+        assert_eq!(cbrt(0.0).to_bits(), 0f64.to_bits());
+        assert_eq!(cbrt(-8.0).to_bits(), (-2f64).to_bits());
+    }
     use crate::math::{from_glam, to_glam};
     use parry3d_f64::query::PointQuery;
     use proptest::prelude::*;

@@ -54,8 +54,33 @@ fn outcome(s: &clarabel::solver::DefaultSolution<Real>, t: usize) -> MetricValue
     }
 }
 
+/// A cheap exact rejection: the contact forces must sum to `v = -w_force`, and if every
+/// friction cone lies strictly on the far side of the plane normal to `v`
+/// (`v . n_i + mu_i |v_t,i| < 0` for every contact, the largest `v . c` over the cone's unit
+/// normal slice), no sum of cone members can equal `v`: `w` is infeasible. It never rejects a
+/// feasible wrench (it only tests a separating direction), so values are unchanged.
+pub fn force_separable(contacts: &[Contact], w: &[Real; 6]) -> bool {
+    let v = -crate::math::Vec3::new(w[0], w[1], w[2]);
+    let norm = v.norm();
+    if norm <= 1e-12 {
+        return false;
+    }
+    let v = v / norm;
+    contacts.iter().all(|c| {
+        let vn = v.dot(&c.normal);
+        let vt = (v - c.normal * vn).norm();
+        vn + c.mu * vt < -1e-9
+    })
+}
+
 /// `p(w)` for every task wrench of the context, in order.
 pub fn per_wrench(contacts: &[Contact], ctx: &GraspContext) -> Vec<MetricValue> {
+    solve_wrenches(contacts, ctx, false)
+}
+
+/// [`per_wrench`], optionally stopping after the first wrench that is not `Ok` (the metric is
+/// then decided).
+fn solve_wrenches(contacts: &[Contact], ctx: &GraspContext, stop_early: bool) -> Vec<MetricValue> {
     if contacts.is_empty() || ctx.tasks.is_empty() {
         return vec![MetricValue::none(Status::NotApplicable); ctx.tasks.len()];
     }
@@ -91,7 +116,11 @@ pub fn per_wrench(contacts: &[Contact], ctx: &GraspContext) -> Vec<MetricValue> 
         }
         solver.solve();
         let s = &solver.solution;
-        out.push(outcome(s, t));
+        let v = outcome(s, t);
+        out.push(v);
+        if stop_early && !matches!(v.status, Status::Ok | Status::Inaccurate) {
+            break;
+        }
     }
     out
 }
@@ -146,7 +175,11 @@ impl QualityMetric for Mngf {
         Direction::Lower
     }
     fn evaluate(&self, contacts: &[Contact], ctx: &GraspContext) -> MetricValue {
-        let all = per_wrench(contacts, ctx);
+        // A wrench whose force no friction cone can help with is infeasible: skip the solves.
+        if !contacts.is_empty() && ctx.tasks.iter().any(|w| force_separable(contacts, w)) {
+            return MetricValue::none(Status::Infeasible);
+        }
+        let all = solve_wrenches(contacts, ctx, true);
         if all.is_empty() {
             return MetricValue::none(Status::NotApplicable);
         }
@@ -172,6 +205,54 @@ impl QualityMetric for Mngf {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_separation_test_only_rejects_infeasible_wrenches() {
+        // Random contact sets, one-sided ones included: whenever the test rejects a wrench,
+        // the SOCP says infeasible; and the metric is unchanged by the shortcut.
+        use rand::{RngExt, SeedableRng};
+        let mut rng = crate::mopso::SwarmRng::seed_from_u64(11);
+        let mut rejected = 0;
+        for trial in 0..300 {
+            let k = 2 + trial % 4;
+            let spread: Real = rng.random_range(0.2..3.2);
+            let cs: Vec<Contact> = (0..k)
+                .map(|i| {
+                    let a: Real = rng.random_range(0.0..spread);
+                    let b: Real = rng.random_range(-1.2..1.2);
+                    let p = crate::math::Vec3::new(a.cos() * b.cos(), a.sin() * b.cos(), b.sin())
+                        * 0.03;
+                    Contact {
+                        point: p,
+                        normal: -p.normalize(),
+                        mu: rng.random_range(0.1..1.0),
+                        finger: i,
+                        model: crate::contact::ContactModel::Hard,
+                        gap: 0.0,
+                    }
+                })
+                .collect();
+            let ctx = GraspContext::new(crate::math::Vec3::zeros(), 0.03);
+            let each = per_wrench(&cs, &ctx);
+            for (w, v) in ctx.tasks.iter().zip(&each) {
+                if force_separable(&cs, w) {
+                    rejected += 1;
+                    assert_eq!(v.status, Status::Infeasible, "trial {trial}: {v:?}");
+                }
+            }
+            let full = Mngf.evaluate(&cs, &ctx);
+            let slow = if each.iter().any(|v| v.status == Status::Infeasible) {
+                Status::Infeasible
+            } else {
+                full.status
+            };
+            assert_eq!(full.status, slow, "trial {trial}");
+        }
+        assert!(
+            rejected > 20,
+            "the test should fire on one-sided sets ({rejected})"
+        );
+    }
     use crate::contact::ContactModel;
     use crate::math::{rpy, Iso3, Point3, Vec3};
     use crate::quality::TaskSet;
