@@ -234,14 +234,21 @@ impl GridArchive {
             self.cells.push(cell);
         }
     }
-    /// Insert; when over capacity, drop a random member of the most crowded hypercube.
+    /// Insert; when over capacity, drop a random member of a most crowded hypercube (chosen
+    /// at random among ties).
     pub fn insert(&mut self, s: &Solution, rng: &mut SwarmRng) -> bool {
         if !insert_nondominated(&mut self.members, &s.x, &s.f, s.cv) {
             return false;
         }
         if self.members.len() > self.capacity {
             self.regrid();
-            let (cell, _) = self.crowded();
+            // The most crowded hypercube; ties (common: with 30 divisions most members sit
+            // alone) are broken uniformly at random, since any fixed order would always
+            // remove the same end of the front and drag the repository to the other end.
+            let counts = self.cell_counts();
+            let most = counts.iter().map(|c| c.1).max().unwrap_or(0);
+            let crowded: Vec<usize> = counts.iter().filter(|c| c.1 == most).map(|c| c.0).collect();
+            let cell = crowded[rng.random_range(0..crowded.len())];
             let idx: Vec<usize> = (0..self.members.len())
                 .filter(|&i| self.cells[i] == cell)
                 .collect();
@@ -264,12 +271,6 @@ impl GridArchive {
             }
         }
         counts
-    }
-    fn crowded(&self) -> (usize, usize) {
-        self.cell_counts()
-            .into_iter()
-            .max_by_key(|&(c, n)| (n, std::cmp::Reverse(c)))
-            .unwrap_or((0, 0))
     }
     /// Roulette-wheel leader selection: a hypercube with `k` members has fitness `10 / k`;
     /// then a uniformly random member of the chosen hypercube.
@@ -402,6 +403,28 @@ mod tests {
     use super::*;
     use proptest::prelude::*;
     use rand::SeedableRng;
+
+    #[test]
+    fn a_full_grid_archive_keeps_both_ends_of_the_front() {
+        // Points of the linear front f2 = 1 - f1 arrive in random order into a small
+        // repository: ties between equally crowded hypercubes must not always drop the same
+        // end (a fixed tie order once dragged the whole repository to one corner).
+        let mut rng = SwarmRng::seed_from_u64(5);
+        let mut a = GridArchive::new(20, 30, 0.1);
+        for _ in 0..2000 {
+            let f1: Real = rng.random();
+            let s = Solution {
+                x: vec![f1],
+                f: vec![f1, 1.0 - f1],
+                cv: 0.0,
+            };
+            a.insert(&s, &mut rng);
+        }
+        let lo = a.members().iter().map(|s| s.f[0]).fold(1.0, Real::min);
+        let hi = a.members().iter().map(|s| s.f[0]).fold(0.0, Real::max);
+        assert_eq!(a.len(), 20);
+        assert!(lo < 0.05 && hi > 0.95, "front kept only [{lo}, {hi}]");
+    }
 
     fn sol(f: &[f64], cv: f64) -> Solution {
         Solution {
