@@ -104,7 +104,11 @@ fn every_kind_renders_to_png_and_svg() {
         ("front-object", vec!["--object", "sphere"], 0.01),
         ("convergence", vec![], 0.01),
         ("grasp", vec!["--grasp", "1"], 0.03),
-        ("grasp-iso", vec!["--grasp", "2", "--views", "iso"], 0.03),
+        (
+            "grasp-iso",
+            vec!["--grasp", "2", "--views", "iso,3d:120:-20"],
+            0.03,
+        ),
         (
             "snapshots",
             vec!["--run", "1", "--iterations", "5,10,20"],
@@ -187,6 +191,9 @@ fn bad_plot_requests_fail_cleanly() {
         vec!["plot", "front", "--db", s, "--run", "99"],
         vec![
             "plot", "grasp", "--db", s, "--grasp", "1", "--views", "sideways",
+        ],
+        vec![
+            "plot", "grasp", "--db", s, "--grasp", "1", "--views", "3d:0:95",
         ],
         vec!["plot", "grasp", "--db", s, "--grasp", "100000"],
         vec![

@@ -77,7 +77,7 @@ pub enum PlotCommand {
         /// Grasp id.
         #[arg(long)]
         grasp: i64,
-        /// Views: front, side, top, iso (comma-separated).
+        /// Views: front, side, top, iso, or 3d:AZIMUTH:ELEVATION in degrees (comma-separated).
         #[arg(long, default_value = "front,side,top")]
         views: String,
         #[command(flatten)]
@@ -94,7 +94,7 @@ pub enum PlotCommand {
         /// Iterations.
         #[arg(long, default_value = "5,20,35,50")]
         iterations: String,
-        /// View: front, side, top or iso.
+        /// View: front, side, top, iso or 3d:AZIMUTH:ELEVATION (degrees).
         #[arg(long, default_value = "iso")]
         view: String,
         #[command(flatten)]
@@ -358,12 +358,25 @@ pub fn run(cmd: PlotCommand) -> Result<()> {
             // Runs sharing a configuration but the seed form a group.
             let mut groups: Vec<(String, ConvergenceGroup)> = Vec::new();
             for r in &chosen {
-                let key = format!(
-                    "{} on {} ({})",
+                let size = serde_json::from_str::<serde_json::Value>(&r.config)
+                    .ok()
+                    .and_then(|c| Some((c["particles"].as_u64()?, c["iterations"].as_u64()?)));
+                let name = format!(
+                    "{} on {} ({}){}",
                     r.algorithm,
                     r.object,
-                    r.objectives.join(", ")
+                    r.objectives.join(", "),
+                    size.map_or(String::new(), |(p, i)| format!(", {p} x {i}"))
                 );
+                // A configuration is everything but the seed and where output went.
+                let mut cfg: serde_json::Value =
+                    serde_json::from_str(&r.config).unwrap_or(serde_json::Value::Null);
+                if let Some(m) = cfg.as_object_mut() {
+                    for k in ["seed", "db", "no_db", "out", "format", "quiet", "threads"] {
+                        m.remove(k);
+                    }
+                }
+                let key = format!("{name} {cfg}");
                 let h: Vec<HistoryRow> = db.history(r.id)?;
                 let signs = natural_signs(&r.objectives);
                 let run = ConvergenceRun {
@@ -379,7 +392,7 @@ pub fn run(cmd: PlotCommand) -> Result<()> {
                     None => groups.push((
                         key.clone(),
                         ConvergenceGroup {
-                            name: key,
+                            name,
                             runs: vec![run],
                         },
                     )),
@@ -402,7 +415,7 @@ pub fn run(cmd: PlotCommand) -> Result<()> {
                 .split(',')
                 .map(|v| {
                     View::parse(v.trim()).with_context(|| {
-                        format!("unknown view '{v}' (known: front, side, top, iso)")
+                        format!("unknown view '{v}' (known: front, side, top, iso, 3d:AZIMUTH:ELEVATION)")
                     })
                 })
                 .collect::<Result<_>>()?;
@@ -433,8 +446,11 @@ pub fn run(cmd: PlotCommand) -> Result<()> {
             view,
             common,
         } => {
-            let view = View::parse(&view)
-                .with_context(|| format!("unknown view '{view}' (known: front, side, top, iso)"))?;
+            let view = View::parse(&view).with_context(|| {
+                format!(
+                    "unknown view '{view}' (known: front, side, top, iso, 3d:AZIMUTH:ELEVATION)"
+                )
+            })?;
             let its: Vec<usize> = iterations
                 .split(',')
                 .map(|s| {

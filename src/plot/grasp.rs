@@ -14,7 +14,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 /// A view direction.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub enum View {
     /// x right, z up (looking along +y).
     Front,
@@ -22,28 +22,57 @@ pub enum View {
     Side,
     /// x right, y up (looking down -z).
     Top,
-    /// Isometric: azimuth 45 degrees, elevation 30 degrees.
-    Iso,
+    /// A 3-D view from a chosen azimuth (about world z, from +x) and elevation (degrees);
+    /// `iso` is azimuth 45, elevation 30.
+    Orbit {
+        /// Azimuth (deg).
+        azimuth_deg: f64,
+        /// Elevation (deg).
+        elevation_deg: f64,
+    },
 }
 
 impl View {
-    /// Parse `front`, `side`, `top`, `iso`.
+    /// Parse `front`, `side`, `top`, `iso`, or `3d:AZIMUTH:ELEVATION` (degrees).
+    ///
+    /// ```
+    /// use graspswarm::plot::View;
+    /// assert_eq!(View::parse("3d:120:-15"), Some(View::Orbit { azimuth_deg: 120.0, elevation_deg: -15.0 }));
+    /// assert_eq!(View::parse("3d:1:95"), None);
+    /// ```
     pub fn parse(s: &str) -> Option<View> {
         Some(match s {
             "front" => View::Front,
             "side" => View::Side,
             "top" => View::Top,
-            "iso" | "3d" => View::Iso,
-            _ => return None,
+            "iso" | "3d" => View::Orbit {
+                azimuth_deg: 45.0,
+                elevation_deg: 30.0,
+            },
+            other => {
+                let rest = other.strip_prefix("3d:")?;
+                let (a, e) = rest.split_once(':')?;
+                let (a, e): (f64, f64) = (a.trim().parse().ok()?, e.trim().parse().ok()?);
+                if !a.is_finite() || !e.is_finite() || e.abs() > 90.0 {
+                    return None;
+                }
+                View::Orbit {
+                    azimuth_deg: a,
+                    elevation_deg: e,
+                }
+            }
         })
     }
 
-    fn name(self) -> &'static str {
+    fn name(self) -> String {
         match self {
-            View::Front => "front (x right, z up)",
-            View::Side => "side (y right, z up)",
-            View::Top => "top (x right, y up)",
-            View::Iso => "3-D (azimuth 45, elevation 30)",
+            View::Front => "front (x right, z up)".into(),
+            View::Side => "side (y right, z up)".into(),
+            View::Top => "top (x right, y up)".into(),
+            View::Orbit {
+                azimuth_deg,
+                elevation_deg,
+            } => format!("3-D (azimuth {azimuth_deg}, elevation {elevation_deg})"),
         }
     }
 
@@ -54,8 +83,11 @@ impl View {
             View::Front => (p.x, p.z, -p.y),
             View::Side => (p.y, p.z, p.x),
             View::Top => (p.x, p.y, p.z),
-            View::Iso => {
-                let (a, el) = (45f64.to_radians(), 30f64.to_radians());
+            View::Orbit {
+                azimuth_deg,
+                elevation_deg,
+            } => {
+                let (a, el) = (azimuth_deg.to_radians(), elevation_deg.to_radians());
                 let right = Vec3::new(-a.sin(), a.cos(), 0.0);
                 let toward = Vec3::new(a.cos() * el.cos(), a.sin() * el.cos(), el.sin());
                 let up = toward.cross(&right);
@@ -446,7 +478,7 @@ impl GraspPanel {
                 RGBColor(220, 220, 220),
             ))
             .map_err(e)?;
-            let titled = cell.titled(v.name(), ("sans-serif", font)).map_err(e)?;
+            let titled = cell.titled(&v.name(), ("sans-serif", font)).map_err(e)?;
             self.draw_view(&titled, *v, scale, (0.5 * (x0 + x1), 0.5 * (y0 + y1)))?;
             // A 1 cm scale bar.
             let (_, h) = titled.dim_in_pixel();
