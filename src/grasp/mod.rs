@@ -257,6 +257,34 @@ impl GraspProblem {
         self.extent_toward(&(-approach.into_inner())) + self.settings.clearance
     }
 
+    /// Contact detection at the problem's tolerance.
+    fn contact_options(&self) -> ContactOptions {
+        ContactOptions {
+            tolerance: self.settings.tolerance,
+            ..Default::default()
+        }
+    }
+
+    /// Close every finger of the pre-shape in `ws.dofs` at `wrist` until first touch (frames
+    /// and outcomes left in `ws`); false when closing fails.
+    fn close_fingers(&self, wrist: &Iso3, ws: &mut Workspace) -> bool {
+        let opts = ClosingOptions {
+            contact: self.contact_options(),
+            ..Default::default()
+        };
+        ws.closer
+            .close_all(
+                &self.hand,
+                &mut ws.dofs,
+                wrist,
+                &self.object,
+                &opts,
+                &mut ws.frames,
+                &mut ws.outcomes,
+            )
+            .is_ok()
+    }
+
     /// The fixed wrist's placement, "computed apart" as the paper says: over a grid of reaches
     /// (0.04 to 0.16 m) and stand-offs (the object's extent toward the palm plus 0 to 60 mm),
     /// the one where closing the open hand gives a force-closure grasp with the most fingertip
@@ -268,13 +296,7 @@ impl GraspProblem {
         };
         let base = self.extent_toward(&(-approach.into_inner()));
         let mut ws = self.new_workspace();
-        let opts = ClosingOptions {
-            contact: ContactOptions {
-                tolerance: self.settings.tolerance,
-                ..Default::default()
-            },
-            ..Default::default()
-        };
+        let copts = self.contact_options();
         let open = self.hand.zero_pose().dofs;
         let mut best = (
             0usize,
@@ -286,25 +308,10 @@ impl GraspProblem {
                 let reach = 0.04 + 0.01 * ri as Real;
                 let wrist = self.wrist_pose_at(&approach, 0.0, reach, standoff);
                 ws.dofs.copy_from_slice(&open);
-                let closed = ws.closer.close_all(
-                    &self.hand,
-                    &mut ws.dofs,
-                    &wrist,
-                    &self.object,
-                    &opts,
-                    &mut ws.frames,
-                    &mut ws.outcomes,
-                );
-                if closed.is_err() {
+                if !self.close_fingers(&wrist, &mut ws) {
                     continue;
                 }
-                detect_contacts_into(
-                    &self.hand,
-                    &ws.frames,
-                    &self.object,
-                    &opts.contact,
-                    &mut ws.report,
-                );
+                detect_contacts_into(&self.hand, &ws.frames, &self.object, &copts, &mut ws.report);
                 if !ws.report.is_clean() || ws.report.contacts.len() < 2 {
                     continue;
                 }
@@ -403,33 +410,14 @@ impl Problem for GraspProblem {
         ws.dofs.copy_from_slice(&x[..n]);
         self.hand.clamp_dofs(&mut ws.dofs);
         let wrist = self.decode_wrist(x);
-        let copts = ContactOptions {
-            tolerance: self.settings.tolerance,
-            ..Default::default()
-        };
+        let copts = self.contact_options();
         match self.settings.contacts {
             ContactMode::Paper => {
                 self.hand
                     .forward_unchecked(&ws.dofs, &wrist, &mut ws.frames);
             }
             ContactMode::Close => {
-                let opts = ClosingOptions {
-                    contact: copts,
-                    ..Default::default()
-                };
-                if ws
-                    .closer
-                    .close_all(
-                        &self.hand,
-                        &mut ws.dofs,
-                        &wrist,
-                        &self.object,
-                        &opts,
-                        &mut ws.frames,
-                        &mut ws.outcomes,
-                    )
-                    .is_err()
-                {
+                if !self.close_fingers(&wrist, ws) {
                     f.iter_mut().for_each(|v| *v = 1e3);
                     return 1.0;
                 }
@@ -493,10 +481,7 @@ impl Problem for GraspProblem {
         let wrist = self.decode_wrist(x);
         self.hand
             .forward_unchecked(&ws.dofs, &wrist, &mut ws.frames);
-        let copts = ContactOptions {
-            tolerance: self.settings.tolerance,
-            ..Default::default()
-        };
+        let copts = self.contact_options();
         detect_contacts_into(&self.hand, &ws.frames, &self.object, &copts, &mut ws.report);
         let mut changed = false;
         for hit in &ws.report.penetrations {
