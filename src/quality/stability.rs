@@ -25,7 +25,7 @@
 
 use super::{Direction, GraspContext, MetricValue, QualityMetric, Status};
 use crate::contact::Contact;
-use crate::math::{Mat3, Real, Vec3};
+use crate::math::{Real, Vec3};
 
 /// The stability metric (lower is better).
 #[derive(Debug, Clone, Copy, Default)]
@@ -53,19 +53,72 @@ impl QualityMetric for Stability {
     }
 }
 
-/// Eigenvalues of a symmetric 3x3 matrix, descending (closed form, trigonometric).
-fn sym_eigenvalues(a: &Mat3) -> [Real; 3] {
-    let p1 = a[(0, 1)].powi(2) + a[(0, 2)].powi(2) + a[(1, 2)].powi(2);
-    let q = a.trace() / 3.0;
+/// A symmetric 3x3 matrix as `[xx, yy, zz, xy, xz, yz]`.
+type Sym3 = [Real; 6];
+
+/// Eigenvalues of a symmetric positive semi-definite 3x3 matrix, descending. The smallest,
+/// the one the plane fit needs, by Halley's method on the characteristic polynomial from 0
+/// (left of its smallest root the polynomial is positive, decreasing and convex, and the
+/// iterates rise onto the root, cubically for a simple root); the other two from the
+/// remaining quadratic. The closed trigonometric form is the fallback for a (near) double
+/// smallest root, where the iteration is slow.
+fn sym_eigenvalues(a: &Sym3) -> [Real; 3] {
+    let [xx, yy, zz, xy, xz, yz] = *a;
+    let tr = xx + yy + zz;
+    let c2 = xx * yy + xx * zz + yy * zz - xy * xy - xz * xz - yz * yz;
+    let det = xx * (yy * zz - yz * yz) - xy * (xy * zz - yz * xz) + xz * (xy * yz - yy * xz);
+    // g(l) = det(A - l I) = -l^3 + tr l^2 - c2 l + det.
+    let mut l: Real = 0.0;
+    let mut converged = false;
+    let mut prev = Real::INFINITY;
+    for _ in 0..12 {
+        let g = ((tr - l) * l - c2) * l + det;
+        let dg = (2.0 * tr - 3.0 * l) * l - c2;
+        let ddg = 2.0 * tr - 6.0 * l;
+        if dg >= 0.0 || dg.is_nan() || g < 0.0 {
+            // Not left of the smallest root (rounding near a multiple root): use the closed form.
+            break;
+        }
+        // Halley's step (cubic convergence); left of the smallest root of a real-rooted
+        // polynomial it does not overshoot (checked by the sign of g at the next iterate).
+        let step = 2.0 * g * dg / (2.0 * dg * dg - g * ddg);
+        l -= step;
+        // Converged once the step is small and shrinking superlinearly (a simple root: the
+        // next step would be below 1e-18 tr); near a double root it shrinks only linearly.
+        if step.abs() <= 1e-6 * tr && step.abs() <= 1e-3 * prev {
+            converged = true;
+            break;
+        }
+        prev = step.abs();
+    }
+    if converged {
+        // e1 + e2 = tr - l, e1 e2 = c2 - l (e1 + e2).
+        let s = tr - l;
+        let p = (c2 - l * s).max(0.0);
+        let d = (s * s - 4.0 * p).max(0.0).sqrt();
+        let e1 = 0.5 * (s + d);
+        let e2 = if e1 > 0.0 { p / e1 } else { 0.0 };
+        return [e1, e2.max(l), l];
+    }
+    sym_eigenvalues_trig(a)
+}
+
+/// The closed trigonometric form of a symmetric 3x3 matrix's eigenvalues, descending.
+fn sym_eigenvalues_trig(a: &Sym3) -> [Real; 3] {
+    let [xx, yy, zz, xy, xz, yz] = *a;
+    let p1 = xy * xy + xz * xz + yz * yz;
+    let q = (xx + yy + zz) / 3.0;
     if p1 == 0.0 {
-        let mut e = [a[(0, 0)], a[(1, 1)], a[(2, 2)]];
+        let mut e = [xx, yy, zz];
         e.sort_by(|x, y| y.total_cmp(x));
         return e;
     }
-    let p2 = (a[(0, 0)] - q).powi(2) + (a[(1, 1)] - q).powi(2) + (a[(2, 2)] - q).powi(2) + 2.0 * p1;
+    let (dx, dy, dz) = (xx - q, yy - q, zz - q);
+    let p2 = dx * dx + dy * dy + dz * dz + 2.0 * p1;
     let p = (p2 / 6.0).sqrt();
-    let b = (a - Mat3::identity() * q) / p;
-    let r = (b.determinant() / 2.0).clamp(-1.0, 1.0);
+    // det((A - q I) / p) / 2.
+    let det = dx * (dy * dz - yz * yz) - xy * (xy * dz - yz * xz) + xz * (xy * yz - dy * xz);
+    let r = (det / (2.0 * p * p * p)).clamp(-1.0, 1.0);
     let phi = r.acos() / 3.0;
     let e1 = q + 2.0 * p * phi.cos();
     let e3 = q + 2.0 * p * (phi + 2.0 * std::f64::consts::PI / 3.0).cos();
@@ -73,19 +126,21 @@ fn sym_eigenvalues(a: &Mat3) -> [Real; 3] {
 }
 
 /// Unit eigenvector of a symmetric matrix for eigenvalue `l` (best cross product of rows).
-fn sym_eigenvector(a: &Mat3, l: Real) -> Option<Vec3> {
-    let m = a - Mat3::identity() * l;
-    let (r0, r1, r2) = (
-        m.row(0).transpose(),
-        m.row(1).transpose(),
-        m.row(2).transpose(),
-    );
-    let cands = [r0.cross(&r1), r0.cross(&r2), r1.cross(&r2)];
-    let best = cands
-        .iter()
-        .max_by(|x, y| x.norm_squared().total_cmp(&y.norm_squared()))?;
-    let n = best.norm();
-    (n > 1e-300).then(|| best / n)
+fn sym_eigenvector(a: &Sym3, l: Real) -> Option<Vec3> {
+    let [xx, yy, zz, xy, xz, yz] = *a;
+    let r0 = Vec3::new(xx - l, xy, xz);
+    let r1 = Vec3::new(xy, yy - l, yz);
+    let r2 = Vec3::new(xz, yz, zz - l);
+    let (c0, c1, c2) = (r0.cross(&r1), r0.cross(&r2), r1.cross(&r2));
+    let (n0, n1, n2) = (c0.norm_squared(), c1.norm_squared(), c2.norm_squared());
+    let (best, nb) = if n0 >= n1 && n0 >= n2 {
+        (c0, n0)
+    } else if n1 >= n2 {
+        (c1, n1)
+    } else {
+        (c2, n2)
+    };
+    (nb > 1e-300).then(|| best / nb.sqrt())
 }
 
 /// A monotone stand-in for `atan2(y, x)` in [0, 4) (the "diamond angle"): orders points by
@@ -116,10 +171,15 @@ pub fn stability_index(points: &[Vec3]) -> MetricValue {
         return MetricValue::none(Status::NotApplicable);
     }
     let c = points.iter().sum::<Vec3>() / n as Real;
-    let mut cov = Mat3::zeros();
+    let mut cov: Sym3 = [0.0; 6];
     for p in points {
-        let d = p - c;
-        cov += d * d.transpose();
+        let (x, y, z) = (p.x - c.x, p.y - c.y, p.z - c.z);
+        cov[0] += x * x;
+        cov[1] += y * y;
+        cov[2] += z * z;
+        cov[3] += x * y;
+        cov[4] += x * z;
+        cov[5] += y * z;
     }
     let ev = sym_eigenvalues(&cov);
     if ev[0].is_nan() || ev[0] <= 0.0 || ev[1] <= 1e-12 * ev[0] {
@@ -134,7 +194,19 @@ pub fn stability_index(points: &[Vec3]) -> MetricValue {
             super::tangents(&u1).0
         }
     };
-    let (u, v) = super::tangents(&normal);
+    // An in-plane basis: the first point's offset from the centroid (projected), and the
+    // normal crossed with it (the index is invariant under rigid motions of the points).
+    let u = {
+        let d = points[0] - c;
+        let t = d - normal * d.dot(&normal);
+        let l = t.norm();
+        if l > 1e-12 * ev[0].sqrt() {
+            t / l
+        } else {
+            super::tangents(&normal).0
+        }
+    };
+    let v = normal.cross(&u);
     const CAP: usize = 16;
     let mut buf = [(0.0, 0.0, 0.0); CAP];
     let mut heap = Vec::new();
@@ -153,22 +225,63 @@ pub fn stability_index(points: &[Vec3]) -> MetricValue {
     let min_edge2 = 1e-24 * ev[0];
     let bar = 180.0 * (n - 2) as Real / n as Real;
     let max = (n - 2) as Real * (180.0 - bar) + 2.0 * bar;
-    let mut sum = 0.0;
+    // The polygon is star-shaped around the centroid (ordered by angle about it), so it is
+    // simple and its internal angles sum to `n theta_bar`: the deviations above theta_bar
+    // equal those below, and `sum |theta_i - theta_bar|` is twice the sum over the smaller
+    // side. `theta_i > theta_bar` exactly when the turn `pi - theta_i` is below the regular
+    // polygon's turn `alpha = 360 / n`, a sign test; only the smaller side's angles are
+    // computed (two `atan2` calls for five contacts instead of five).
+    let (sin_a, cos_a) = regular_turn(n);
+    let mut turns = [(0.0, 0.0, false); CAP];
+    let mut tbuf = Vec::new();
+    let turns: &mut [(Real, Real, bool)] = if n <= CAP {
+        &mut turns[..n]
+    } else {
+        tbuf.resize(n, (0.0, 0.0, false));
+        &mut tbuf
+    };
+    let mut above = 0;
+    // Edge i runs from vertex i - 1 to vertex i.
+    let mut e_prev = (xy[0].1 - xy[n - 1].1, xy[0].2 - xy[n - 1].2);
+    let mut short = false;
     for i in 0..n {
-        let prev = xy[(i + n - 1) % n];
-        let cur = xy[i];
-        let next = xy[(i + 1) % n];
-        let e1 = (cur.1 - prev.1, cur.2 - prev.2);
-        let e2 = (next.1 - cur.1, next.2 - cur.2);
-        if e1.0 * e1.0 + e1.1 * e1.1 <= min_edge2 || e2.0 * e2.0 + e2.1 * e2.1 <= min_edge2 {
-            return MetricValue::none(Status::NotApplicable);
-        }
-        let turn = (e1.0 * e2.1 - e1.1 * e2.0)
-            .atan2(e1.0 * e2.0 + e1.1 * e2.1)
-            .to_degrees();
-        sum += ((180.0 - turn) - bar).abs();
+        let next = xy[if i + 1 == n { 0 } else { i + 1 }];
+        let e1 = e_prev;
+        let e2 = (next.1 - xy[i].1, next.2 - xy[i].2);
+        short |= e2.0 * e2.0 + e2.1 * e2.1 <= min_edge2;
+        let cross = e1.0 * e2.1 - e1.1 * e2.0;
+        let dot = e1.0 * e2.0 + e1.1 * e2.1;
+        // turn < alpha: always for a negative turn; else sin(alpha - turn) > 0 (alpha - turn
+        // lies in (-pi, pi) since 0 <= turn <= pi and alpha <= 2 pi / 3).
+        let is_above = (cross < 0.0) | (sin_a * dot - cos_a * cross > 0.0);
+        above += usize::from(is_above);
+        turns[i] = (cross, dot, is_above);
+        e_prev = e2;
     }
-    MetricValue::ok((sum / max).min(1.0))
+    if short {
+        return MetricValue::none(Status::NotApplicable);
+    }
+    let alpha = 360.0 / n as Real;
+    let take_above = 2 * above <= n;
+    let mut side = 0.0;
+    for &(cross, dot, is_above) in turns.iter() {
+        if is_above == take_above {
+            let turn = cross.atan2(dot).to_degrees();
+            side += if is_above { alpha - turn } else { turn - alpha };
+        }
+    }
+    MetricValue::ok((2.0 * side.max(0.0) / max).min(1.0))
+}
+
+/// `sin` and `cos` of the regular n-gon's turn `2 pi / n` (a table up to 16 points).
+fn regular_turn(n: usize) -> (Real, Real) {
+    static TABLE: std::sync::OnceLock<[(Real, Real); 17]> = std::sync::OnceLock::new();
+    let t = TABLE.get_or_init(|| {
+        std::array::from_fn(|k| (std::f64::consts::TAU / k.max(1) as Real).sin_cos())
+    });
+    t.get(n)
+        .copied()
+        .unwrap_or_else(|| (std::f64::consts::TAU / n as Real).sin_cos())
 }
 
 #[cfg(test)]
@@ -184,6 +297,40 @@ mod tests {
                 Vec3::new(r * a.cos(), r * a.sin(), 0.0)
             })
             .collect()
+    }
+
+    #[test]
+    fn eigenvalues_by_newton_match_the_closed_form() {
+        // diag(3, 2, 1) rotated; a planar set (smallest 0); a double smallest root; random.
+        let r = rpy(0.3, -0.7, 1.1).to_rotation_matrix().into_inner();
+        let d = nalgebra::Matrix3::from_diagonal(&Vec3::new(3.0, 2.0, 1.0));
+        let m = r * d * r.transpose();
+        let sym = |m: &nalgebra::Matrix3<Real>| {
+            [
+                m[(0, 0)],
+                m[(1, 1)],
+                m[(2, 2)],
+                m[(0, 1)],
+                m[(0, 2)],
+                m[(1, 2)],
+            ]
+        };
+        let cases = [
+            sym(&m),
+            [2.0, 1.0, 0.0, 0.5, 0.0, 0.0],
+            sym(&(r * nalgebra::Matrix3::from_diagonal(&Vec3::new(5.0, 1.0, 1.0)) * r.transpose())),
+            [4.0, 3.0, 2.0, 0.1, -0.4, 0.7],
+        ];
+        for a in cases {
+            let (e, t) = (sym_eigenvalues(&a), sym_eigenvalues_trig(&a));
+            for k in 0..3 {
+                assert!((e[k] - t[k]).abs() < 1e-12 * t[0], "{a:?}: {e:?} vs {t:?}");
+            }
+        }
+        let e = sym_eigenvalues(&sym(&m));
+        assert!(
+            (e[0] - 3.0).abs() < 1e-12 && (e[1] - 2.0).abs() < 1e-12 && (e[2] - 1.0).abs() < 1e-12
+        );
     }
 
     #[test]
