@@ -123,6 +123,15 @@ fn a_run_is_stored_whole_and_reads_back() {
         )
         .unwrap();
     assert_eq!(mngf, first.metric("mngf"));
+    // The bulk insert switches foreign-key enforcement off for its own transaction only: the
+    // stored references all resolve.
+    let dangling: i64 = db
+        .connection()
+        .query_row("SELECT count(*) FROM pragma_foreign_key_check", [], |r| {
+            r.get(0)
+        })
+        .unwrap();
+    assert_eq!(dangling, 0);
     std::fs::remove_dir_all(&d).unwrap();
 }
 
@@ -613,5 +622,44 @@ fn an_empty_sqlite_file_is_migrated_to_the_current_schema() {
     let before = std::fs::read(&f).unwrap();
     drop(Database::open(&f).unwrap());
     assert_eq!(std::fs::read(&f).unwrap().len(), before.len());
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn storing_a_run_leaves_foreign_keys_enforced() {
+    use graspswarm::db::{HandRecord, ObjectRecord, RunRecord};
+    let d = tmp("fk");
+    let f = d.join("g.db");
+    let mut db = Database::open(&f).unwrap();
+    let hand = HandRecord::from_hand(&graspswarm::hand::human::human_hand(), None);
+    let object =
+        ObjectRecord::from_object(&graspswarm::object::Object::builtin("cube").unwrap(), 1.0)
+            .unwrap();
+    let run = RunRecord {
+        version: "test".into(),
+        command: "test".into(),
+        config: "{}".into(),
+        seed: 1,
+        algorithm: "none".into(),
+        particles: 0,
+        iterations: 0,
+        objectives: vec!["stability".into()],
+        reference: None,
+    };
+    let id = db.begin_run(&run, &hand, &object).unwrap();
+    db.finish_run(id, &[], 0, 0.0).unwrap();
+    let on: i64 = db
+        .connection()
+        .query_row("PRAGMA foreign_keys", [], |r| r.get(0))
+        .unwrap();
+    assert_eq!(on, 1);
+    // A row with a dangling reference is refused on this connection afterwards.
+    let bad = db.connection().execute(
+        "INSERT INTO grasps(run_id, hand_id, object_id, config_key, n_contacts, fingers, feasible,
+                            violation, pareto_rank) VALUES (999, 999, 999, 1, 0, '', 1, 0, 0)",
+        [],
+    );
+    assert!(bad.is_err());
+    drop(db);
     std::fs::remove_dir_all(&d).unwrap();
 }

@@ -216,6 +216,29 @@ impl Database {
         Ok(out)
     }
 
+    /// [`Database::write`] with foreign-key enforcement off for this connection while the
+    /// transaction runs (and on again after), for bulk inserts whose references the caller
+    /// guarantees: rows that reference the run, hand, object and metric kinds this
+    /// transaction itself reads or creates, and grasps it has just inserted. Other
+    /// connections, and every other write of this one, still enforce them.
+    pub(crate) fn write_trusted<T>(
+        &mut self,
+        f: impl FnOnce(&Transaction<'_>, &mut HashMap<String, i64>) -> rusqlite::Result<T>,
+    ) -> Result<T> {
+        let path = self.path.clone();
+        self.conn
+            .execute_batch("PRAGMA foreign_keys = OFF;")
+            .map_err(|e| super::db_err(&path, e))?;
+        let out = self.write(f);
+        let on = self
+            .conn
+            .execute_batch("PRAGMA foreign_keys = ON;")
+            .map_err(|e| super::db_err(&path, e));
+        let out = out?;
+        on?;
+        Ok(out)
+    }
+
     /// Record a run as started (status `running`), with its hand and object; returns its id.
     pub fn begin_run(
         &mut self,
@@ -282,7 +305,7 @@ impl Database {
         evaluations: usize,
         seconds: f64,
     ) -> Result<StoreSummary> {
-        self.write(|tx, kinds| {
+        self.write_trusted(|tx, kinds| {
             let (hand, object): (i64, i64) = tx.query_row(
                 "SELECT hand_id, object_id FROM runs WHERE id = ?1",
                 [run],
