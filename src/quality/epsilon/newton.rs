@@ -1,0 +1,454 @@
+//! The exact local polish of the Ferrari-Canny minimisation: Newton's method on the
+//! Karush-Kuhn-Tucker equations of `min_{|u| = 1} h(u)` for a guessed active structure.
+//!
+//! Each contact's support value `h_j(u) = a_n + mu |a_t| (+ gamma |a_tau|)` is smooth except
+//! where its tangential projection `a_t` (or torsional `a_tau`) vanishes: there the face of
+//! the wrench space holds the contact's whole cone section, and the piece is modelled as
+//! `a_n` plus the linear equations `a_t = 0` (`a_tau = 0`), with multipliers that must lie in
+//! the friction disc (interval) for the point to be stationary. With the active pieces
+//! (`h_j = t` for the L1 hull; `h_j = 0` for Linf pieces at their kink, the positive ones
+//! summed in the objective), the equations are
+//!
+//! `sum_j w_j grad h_j + sum_r sigma_r k_r - nu u = 0`, `h_j(u) = t` (or 0), `k_r . u = 0`,
+//! `|u|^2 = 1` (and `sum lambda_j = 1` for L1),
+//!
+//! solved by Newton's method with the exact Hessians (`mu / |a_t| q q^T`, `q` the unit
+//! tangential direction orthogonal to `a_t`). Convergence is quadratic; the result is kept only
+//! if it is a genuine stationary point (multipliers of the right sign, kink multipliers inside
+//! their disc, no inactive piece above the value), and its value is the support function
+//! evaluated at the normalised direction, so it is always a true upper bound of epsilon.
+
+// Fixed-size dense linear algebra reads best with indices.
+#![allow(clippy::needless_range_loop)]
+
+use super::{dot, Norm, V6};
+use crate::math::Real;
+use crate::quality::ContactWrenches;
+
+/// Largest system: 6 + 1 + 16 multipliers + 3 kink rows per contact for 5 contacts + 1.
+const MAXN: usize = 48;
+
+/// What a contact is in the guessed active structure.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Role {
+    /// Below the value (L1) or negative (Linf): not in the equations.
+    Inactive,
+    /// An equation `h_j = t` (L1) or `h_j = 0` (Linf) with a multiplier.
+    Equal,
+    /// Linf only: a positive piece, summed into the objective with weight 1.
+    Positive,
+}
+
+/// A contact's role and kinks.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Structure {
+    pub role: Role,
+    pub tan_kink: bool,
+    pub tor_kink: bool,
+}
+
+/// A piece's model at `u`: value (kinked parts dropped), gradient, Hessian factor.
+struct Model {
+    value: Real,
+    grad: V6,
+    /// `(mu / |a_t|, q)`: the Hessian is `coef q q^T` (zero at a tangential kink).
+    hess: Option<(Real, V6)>,
+}
+
+fn model(w: &ContactWrenches, s: &Structure, u: &V6) -> Model {
+    let an = dot(u, &w.normal);
+    let a1 = dot(u, &w.tangent[0]);
+    let a2 = dot(u, &w.tangent[1]);
+    let mut value = an;
+    let mut grad = w.normal;
+    let mut hess = None;
+    if !s.tan_kink {
+        let at = a1.hypot(a2);
+        if at > 0.0 {
+            value += w.mu * at;
+            let (c, d) = (a1 / at, a2 / at);
+            let mut q = [0.0; 6];
+            for k in 0..6 {
+                grad[k] += w.mu * (c * w.tangent[0][k] + d * w.tangent[1][k]);
+                q[k] = -d * w.tangent[0][k] + c * w.tangent[1][k];
+            }
+            hess = Some((w.mu / at, q));
+        }
+    }
+    if w.soft && !s.tor_kink {
+        let ar = dot(u, &w.torsion);
+        value += w.gamma * ar.abs();
+        let sg = if ar >= 0.0 { 1.0 } else { -1.0 };
+        for k in 0..6 {
+            grad[k] += w.gamma * sg * w.torsion[k];
+        }
+    }
+    Model { value, grad, hess }
+}
+
+/// Kink rows of a contact: the tangent wrenches at a tangential kink, the torsion wrench at a
+/// torsional one.
+fn kink_rows(w: &ContactWrenches, s: &Structure, out: &mut [V6; 3]) -> usize {
+    let mut n = 0;
+    if s.role != Role::Inactive {
+        if s.tan_kink {
+            out[0] = w.tangent[0];
+            out[1] = w.tangent[1];
+            n = 2;
+        }
+        if w.soft && s.tor_kink {
+            out[n] = w.torsion;
+            n += 1;
+        }
+    }
+    n
+}
+
+/// Gaussian elimination with partial pivoting on the leading `n x n` block; `false` when
+/// singular.
+fn solve(a: &mut [[Real; MAXN]; MAXN], b: &mut [Real; MAXN], n: usize) -> bool {
+    let scale = (0..n)
+        .flat_map(|i| (0..n).map(move |j| (i, j)))
+        .map(|(i, j)| a[i][j].abs())
+        .fold(0.0, Real::max);
+    if scale == 0.0 {
+        return false;
+    }
+    for c in 0..n {
+        let p = (c..n)
+            .max_by(|&x, &y| a[x][c].abs().total_cmp(&a[y][c].abs()))
+            .unwrap_or(c);
+        if a[p][c].abs() <= 1e-13 * scale {
+            return false;
+        }
+        a.swap(c, p);
+        b.swap(c, p);
+        for r in c + 1..n {
+            let f = a[r][c] / a[c][c];
+            if f != 0.0 {
+                for k in c..n {
+                    a[r][k] -= f * a[c][k];
+                }
+                b[r] -= f * b[c];
+            }
+        }
+    }
+    for c in (0..n).rev() {
+        let mut v = b[c];
+        for k in c + 1..n {
+            v -= a[c][k] * b[k];
+        }
+        b[c] = v / a[c][c];
+    }
+    true
+}
+
+/// Newton's method from `u0` with the structure `st`; returns the unit direction when it
+/// converges to a stationary point of that structure.
+pub(crate) fn newton(ws: &[ContactWrenches], st: &[Structure], u0: &V6, norm: Norm) -> Option<V6> {
+    let k = ws.len();
+    let l1 = norm == Norm::L1;
+    // Unknown layout: u (6), t (L1), a multiplier per Equal piece, sigma per kink row, nu.
+    let eq: Vec<usize> = (0..k).filter(|&j| st[j].role == Role::Equal).collect();
+    if l1 && eq.is_empty() {
+        return None;
+    }
+    let mut rows: Vec<(usize, V6)> = Vec::new();
+    let mut buf = [[0.0; 6]; 3];
+    for j in 0..k {
+        let n = kink_rows(&ws[j], &st[j], &mut buf);
+        rows.extend(buf[..n].iter().map(|r| (j, *r)));
+    }
+    let it = 6;
+    let il = it + usize::from(l1);
+    let is = il + eq.len();
+    let inu = is + rows.len();
+    let n = inu + 1;
+    // More equations on u than it has freedom (6 and t, less the sphere): singular.
+    if n > MAXN || eq.len() + rows.len() + 1 > 6 + usize::from(l1) {
+        return None;
+    }
+    let mut u = *u0;
+    let models: Vec<Model> = (0..k).map(|j| model(&ws[j], &st[j], &u)).collect();
+    let mut t = eq
+        .iter()
+        .map(|&j| models[j].value)
+        .fold(Real::NEG_INFINITY, Real::max);
+    if !l1 {
+        t = 0.0;
+    }
+    // Multipliers: least squares on stationarity at u0 (the sphere multiplier nu absorbs the
+    // radial part), then Newton on everything.
+    let mut lam = vec![
+        if l1 {
+            1.0 / eq.len().max(1) as Real
+        } else {
+            0.5
+        };
+        eq.len()
+    ];
+    let mut sig = vec![0.0; rows.len()];
+    let mut nu;
+    {
+        // Minimise |c + B m|^2 (+ sum lambda = 1 for L1) over m = (lambda, sigma, nu).
+        let mut cols: Vec<V6> = eq.iter().map(|&j| models[j].grad).collect();
+        cols.extend(rows.iter().map(|r| r.1));
+        cols.push(std::array::from_fn(|c| -u[c]));
+        let mut c0 = [0.0; 6];
+        for j in 0..k {
+            if st[j].role == Role::Positive {
+                for c in 0..6 {
+                    c0[c] += models[j].grad[c];
+                }
+            }
+        }
+        let m = cols.len();
+        let mm = m + usize::from(l1);
+        let mut a = [[0.0; MAXN]; MAXN];
+        let mut b = [0.0; MAXN];
+        for r in 0..m {
+            for c in 0..m {
+                a[r][c] = dot(&cols[r], &cols[c]);
+            }
+            a[r][r] += 1e-12;
+            b[r] = -dot(&cols[r], &c0);
+        }
+        if l1 {
+            for r in 0..eq.len() {
+                a[r][m] = 1.0;
+                a[m][r] = 1.0;
+            }
+            b[m] = 1.0;
+        }
+        if solve(&mut a, &mut b, mm) {
+            lam.copy_from_slice(&b[..eq.len()]);
+            sig.copy_from_slice(&b[eq.len()..eq.len() + rows.len()]);
+            nu = b[m - 1];
+        } else {
+            nu = if l1 { t } else { 0.0 };
+        }
+    }
+    let scale = ws
+        .iter()
+        .map(|w| dot(&w.normal, &w.normal).sqrt())
+        .fold(1e-300, Real::max);
+    let mut converged = false;
+    for _ in 0..30 {
+        let models: Vec<Model> = (0..k).map(|j| model(&ws[j], &st[j], &u)).collect();
+        let mut a = [[0.0; MAXN]; MAXN];
+        let mut r = [0.0; MAXN];
+        // Stationarity residual and its Jacobian.
+        let weight = |j: usize, lam: &[Real]| match st[j].role {
+            Role::Positive => 1.0,
+            Role::Equal => lam[eq.iter().position(|&e| e == j).unwrap_or(0)],
+            Role::Inactive => 0.0,
+        };
+        for j in 0..k {
+            let wj = weight(j, &lam);
+            if wj == 0.0 {
+                continue;
+            }
+            for c in 0..6 {
+                r[c] += wj * models[j].grad[c];
+            }
+            if let Some((coef, q)) = models[j].hess {
+                for x in 0..6 {
+                    for y in 0..6 {
+                        a[x][y] += wj * coef * q[x] * q[y];
+                    }
+                }
+            }
+        }
+        for (s, (_, row)) in sig.iter().zip(&rows) {
+            for c in 0..6 {
+                r[c] += s * row[c];
+            }
+        }
+        for c in 0..6 {
+            r[c] -= nu * u[c];
+            a[c][c] -= nu;
+            a[c][inu] = -u[c];
+            a[inu][c] = -u[c];
+        }
+        r[inu] = 0.5 * (1.0 - dot(&u, &u));
+        if l1 {
+            r[it] = 1.0 - lam.iter().sum::<Real>();
+        }
+        for (e, &j) in eq.iter().enumerate() {
+            let g = models[j].grad;
+            for c in 0..6 {
+                a[c][il + e] = g[c];
+                a[il + e][c] = g[c];
+            }
+            if l1 {
+                a[il + e][it] = -1.0;
+                a[it][il + e] = -1.0;
+            }
+            r[il + e] = models[j].value - if l1 { t } else { 0.0 };
+        }
+        for (q, (_, row)) in rows.iter().enumerate() {
+            for c in 0..6 {
+                a[c][is + q] = row[c];
+                a[is + q][c] = row[c];
+            }
+            r[is + q] = dot(row, &u);
+        }
+        let res = r[..n].iter().map(|x| x * x).sum::<Real>().sqrt();
+        if res <= 1e-13 * scale {
+            converged = true;
+            break;
+        }
+        let mut d: [Real; MAXN] = std::array::from_fn(|i| -r[i]);
+        if !solve(&mut a, &mut d, n) {
+            return None;
+        }
+        for c in 0..6 {
+            u[c] += d[c];
+        }
+        if l1 {
+            t += d[it];
+        }
+        for (e, l) in lam.iter_mut().enumerate() {
+            *l += d[il + e];
+        }
+        for (q, s) in sig.iter_mut().enumerate() {
+            *s += d[is + q];
+        }
+        nu += d[inu];
+        if !u.iter().all(|x| x.is_finite()) {
+            return None;
+        }
+    }
+    if !converged {
+        return None;
+    }
+    let len = dot(&u, &u).sqrt();
+    u.iter_mut().for_each(|x| *x /= len);
+    // A genuine stationary point of the true (kinked) problem?
+    let tol = 1e-7;
+    let h = super::support(ws, &u, norm);
+    for &wj in &lam {
+        if wj < -tol || (!l1 && wj > 1.0 + tol) {
+            return None;
+        }
+    }
+    for j in 0..k {
+        let wj = match st[j].role {
+            Role::Positive => 1.0,
+            Role::Equal => lam[eq.iter().position(|&e| e == j).unwrap_or(0)],
+            Role::Inactive => 0.0,
+        };
+        let mine: Vec<Real> = rows
+            .iter()
+            .zip(&sig)
+            .filter(|((o, _), _)| *o == j)
+            .map(|(_, s)| *s)
+            .collect();
+        let w = &ws[j];
+        let mut i = 0;
+        if st[j].tan_kink && st[j].role != Role::Inactive {
+            let s = mine[0].hypot(mine[1]);
+            if s > w.mu * wj + tol * (1.0 + wj) {
+                return None;
+            }
+            i = 2;
+        }
+        if w.soft
+            && st[j].tor_kink
+            && st[j].role != Role::Inactive
+            && mine[i].abs() > w.gamma * wj + tol * (1.0 + wj)
+        {
+            return None;
+        }
+        // Inactive pieces stay below the value (L1) or below zero (Linf).
+        let hj = super::piece(w, &u).0;
+        if st[j].role == Role::Inactive {
+            let limit = if l1 { h } else { 0.0 };
+            if hj > limit + tol * h.abs().max(scale * 1e-9) {
+                return None;
+            }
+        }
+        if !l1 && st[j].role == Role::Positive && hj < -tol * scale {
+            return None;
+        }
+    }
+    Some(u)
+}
+
+/// Whether two structures are the same.
+pub(crate) fn same(a: &[Structure], b: &[Structure]) -> bool {
+    a.iter()
+        .zip(b)
+        .all(|(x, y)| x.role == y.role && x.tan_kink == y.tan_kink && x.tor_kink == y.tor_kink)
+}
+
+/// The structures plausible near `u`: for L1 the top `m` pieces by value active
+/// (`m = 1..=k`), for Linf the pieces above `-eta h` active and those within `eta h` of zero
+/// at their kink (a few `eta`); and in each, the active pieces whose tangential
+/// (torsional) part is below `kappa h` at a kink, for a few `kappa`.
+pub(crate) fn structures_near(ws: &[ContactWrenches], u: &V6, norm: Norm) -> Vec<Vec<Structure>> {
+    let h = super::support(ws, u, norm);
+    let scale = h.abs().max(1e-300);
+    let vals: Vec<Real> = ws.iter().map(|w| super::piece(w, u).0).collect();
+    let tan: Vec<Real> = ws
+        .iter()
+        .map(|w| w.mu * dot(u, &w.tangent[0]).hypot(dot(u, &w.tangent[1])))
+        .collect();
+    let tor: Vec<Real> = ws
+        .iter()
+        .map(|w| {
+            if w.soft {
+                w.gamma * dot(u, &w.torsion).abs()
+            } else {
+                Real::INFINITY
+            }
+        })
+        .collect();
+    let mut roles: Vec<Vec<Role>> = Vec::new();
+    match norm {
+        Norm::L1 => {
+            let mut order: Vec<usize> = (0..ws.len()).collect();
+            order.sort_by(|&a, &b| vals[b].total_cmp(&vals[a]));
+            for m in 1..=ws.len() {
+                let mut r = vec![Role::Inactive; ws.len()];
+                for &j in &order[..m] {
+                    r[j] = Role::Equal;
+                }
+                roles.push(r);
+            }
+        }
+        Norm::Linf => {
+            for eta in [1e-6, 1e-3, 1e-2, 3e-2, 0.1] {
+                roles.push(
+                    vals.iter()
+                        .map(|&v| {
+                            if v > eta * scale {
+                                Role::Positive
+                            } else if v >= -eta * scale {
+                                Role::Equal
+                            } else {
+                                Role::Inactive
+                            }
+                        })
+                        .collect(),
+                );
+            }
+        }
+    }
+    let mut out = Vec::new();
+    for r in roles {
+        for kappa in [0.0, 1e-3, 3e-2, 0.15] {
+            out.push(
+                r.iter()
+                    .enumerate()
+                    .map(|(j, &role)| Structure {
+                        role,
+                        tan_kink: role != Role::Inactive && tan[j] <= kappa * scale,
+                        tor_kink: role != Role::Inactive && ws[j].soft && tor[j] <= kappa * scale,
+                    })
+                    .collect(),
+            );
+        }
+    }
+    out
+}
