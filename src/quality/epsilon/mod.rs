@@ -78,7 +78,7 @@ fn piece(w: &ContactWrenches, u: &V6) -> (Real, V6) {
     let an = dot(u, &w.normal);
     let a1 = dot(u, &w.tangent[0]);
     let a2 = dot(u, &w.tangent[1]);
-    let at = a1.hypot(a2);
+    let at = (a1 * a1 + a2 * a2).sqrt();
     let mut h = an + w.mu * at;
     let mut g = w.normal;
     if at > 1e-300 {

@@ -63,7 +63,7 @@ fn model(w: &ContactWrenches, s: &Structure, u: &V6) -> Model {
     let mut grad = w.normal;
     let mut hess = None;
     if !s.tan_kink {
-        let at = a1.hypot(a2);
+        let at = (a1 * a1 + a2 * a2).sqrt();
         if at > 0.0 {
             value += w.mu * at;
             let (c, d) = (a1 / at, a2 / at);
