@@ -17,18 +17,23 @@
 //! gradients of the pieces within `eta` of the maximum; a piece's gradient is its support
 //! point `G_i f*`), and polishes the best 8 distinct local minima exactly: Newton's method on
 //! the stationarity equations for the active structures plausible there (which pieces are
-//! active, which sit at a cone's kink; see `newton`), converging quadratically; where no
-//! structure converges to a genuine stationary point below the start, by the slower
-//! convex-concave procedure on the polar set (`epsilon = 1 / max |u|` over `{h(u) <= 1}`,
-//! one Clarabel SOCP per step, which also proves non-force-closure when the polar set is
-//! unbounded).
+//! active, which sit at a cone's kink; see `newton`), converging quadratically. Two point
+//! contacts cannot resist the moment about the line through them, so for every pair the
+//! direction orthogonal to both cones is evaluated too: the face there holds both cone
+//! sections, a frequent minimum of the Linf norm where the stationarity equations have
+//! dependent rows. A descent that stalls far from its minimum is brought nearer by two steps
+//! of the convex-concave procedure on the polar set before Newton's method is tried again;
+//! only where all of these fail does that procedure run to convergence
+//! (`epsilon = 1 / max |u|` over `{h(u) <= 1}`, one Clarabel SOCP per step, which also proves
+//! non-force-closure when the polar set is unbounded).
 //!
 //! Every value is a true boundary distance and a local minimum (the tests check the ray along
 //! the minimiser, solved as a separate SOCP by [`ray_length`], to 1e-6, and that no sampled
 //! ray is shorter). Limits: the support function has many close local minima (1.6e-5 apart on
 //! the example below), so the global one can be missed: over 40 random grasps (3-5 contacts,
-//! hard and soft) the worst value is 3e-8 (L1) and 2e-9 (Linf) relative above a search with
-//! 4 times the samples and 3 times the polishes; one evaluation takes 2-5 ms.
+//! hard and soft) the worst value is 4e-16 (L1) and 4e-9 (Linf) relative above a search with
+//! 4 times the samples and descents, 3 times the steps and polishes; one evaluation takes
+//! 1.5-2.5 ms (the descents are most of it).
 //!
 //! ```
 //! use graspswarm::contact::{Contact, ContactModel};
@@ -310,6 +315,11 @@ fn refine(ws: &[ContactWrenches], mut u: V6, norm: Norm, steps: usize) -> (Real,
 /// `u' = argmax_{u in K} u_k . u` (an SOCP, Clarabel) increases `|u|` monotonically to a local
 /// maximum; an unbounded step means the origin is not inside `W` (epsilon = 0).
 fn polish(ws: &[ContactWrenches], u: V6, h: Real, norm: Norm) -> (Real, V6) {
+    polish_steps(ws, u, h, norm, 60)
+}
+
+/// [`polish`] with at most `steps` SOCP solves.
+fn polish_steps(ws: &[ContactWrenches], u: V6, h: Real, norm: Norm, steps: usize) -> (Real, V6) {
     use clarabel::algebra::CscMatrix;
     use clarabel::solver::{DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
     if h <= 0.0 {
@@ -411,7 +421,7 @@ fn polish(ws: &[ContactWrenches], u: V6, h: Real, norm: Norm) -> (Real, V6) {
     let p = CscMatrix::zeros((nvars, nvars));
     let mut x: V6 = std::array::from_fn(|c| u[c] / h);
     let mut best = (h, u);
-    for _ in 0..60 {
+    for _ in 0..steps {
         let mut q = vec![0.0; nvars];
         for c in 0..6 {
             q[c] = -x[c];
@@ -465,6 +475,64 @@ fn exact(ws: &[ContactWrenches], u: &V6, h: Real, norm: Norm) -> Option<(Real, V
         tried.push(st);
     }
     best
+}
+
+/// Unit directions orthogonal to every unit wrench (normal, tangents, torsion) of two
+/// contacts, both signs, for each pair whose wrenches leave such a direction (rank below 6).
+fn pair_directions(ws: &[ContactWrenches]) -> Vec<V6> {
+    let mut out = Vec::new();
+    let project_off = |v: &mut V6, basis: &[V6]| {
+        for b in basis {
+            let d = dot(v, b);
+            for k in 0..6 {
+                v[k] -= d * b[k];
+            }
+        }
+    };
+    for i in 0..ws.len() {
+        for j in i + 1..ws.len() {
+            // Gram-Schmidt over the pair's wrenches.
+            let mut basis: Vec<V6> = Vec::with_capacity(8);
+            for w in [&ws[i], &ws[j]] {
+                let scale = dot(&w.normal, &w.normal).sqrt();
+                let torsion = w.soft.then_some(w.torsion);
+                for mut v in [
+                    Some(w.normal),
+                    Some(w.tangent[0]),
+                    Some(w.tangent[1]),
+                    torsion,
+                ]
+                .into_iter()
+                .flatten()
+                {
+                    project_off(&mut v, &basis);
+                    let l = dot(&v, &v).sqrt();
+                    if l > 1e-9 * scale {
+                        basis.push(std::array::from_fn(|k| v[k] / l));
+                    }
+                }
+            }
+            if basis.len() >= 6 {
+                continue;
+            }
+            // The standard axis farthest from the span, projected off it.
+            let mut far = ([0.0; 6], 0.0);
+            for a in 0..6 {
+                let mut v = [0.0; 6];
+                v[a] = 1.0;
+                project_off(&mut v, &basis);
+                let l = dot(&v, &v);
+                if l > far.1 {
+                    far = (v, l);
+                }
+            }
+            let l = far.1.sqrt();
+            let u: V6 = std::array::from_fn(|k| far.0[k] / l);
+            out.push(u);
+            out.push(std::array::from_fn(|k| -u[k]));
+        }
+    }
+    out
 }
 
 /// Directions sampled, descents run, and exact polishes made.
@@ -537,7 +605,21 @@ pub(crate) fn search(ws: &[ContactWrenches], norm: Norm, p: &Search) -> (Real, V
         .map(|&(_, i)| refine(ws, dirs[i], norm, p.steps))
         .collect();
     local.sort_by(|a, b| a.0.total_cmp(&b.0));
+    // The directions orthogonal to two contacts' whole cones (two point contacts cannot
+    // resist the moment about the line through them): there the face holds both cone
+    // sections, a frequent minimum (of the Linf norm above all) where the stationarity
+    // equations have dependent rows and Newton's method cannot converge. Each is an exact
+    // support value.
     let mut best = (Real::INFINITY, [0.0; 6]);
+    let pairs: Vec<(Real, V6)> = pair_directions(ws)
+        .into_iter()
+        .map(|u| (support(ws, &u, norm), u))
+        .collect();
+    for &(h, u) in &pairs {
+        if h < best.0 {
+            best = (h, u);
+        }
+    }
     let mut polished: Vec<Real> = Vec::new();
     for (h, u) in local {
         if polished.len() >= p.polishes || h <= 0.0 {
@@ -551,7 +633,22 @@ pub(crate) fn search(ws: &[ContactWrenches], norm: Norm, p: &Search) -> (Real, V
             continue;
         }
         polished.push(h);
-        let (e, v) = match exact(ws, &u, h, norm) {
+        // Newton's method; failing that, a pair direction near the descent's end and no
+        // higher (the face the descent was heading for); only then the slow polish.
+        let near_pair = || {
+            pairs
+                .iter()
+                .filter(|(hp, v)| *hp <= h * (1.0 + 1e-12) && dot(v, &u) > 0.9)
+                .min_by(|a, b| a.0.total_cmp(&b.0))
+                .copied()
+        };
+        // A descent can stall far from its minimum; two convex-concave steps (big ones, far
+        // away) bring it near enough for Newton's method.
+        let closer = || {
+            let (h2, u2) = polish_steps(ws, u, h, norm, 2);
+            exact(ws, &u2, h2, norm)
+        };
+        let (e, v) = match exact(ws, &u, h, norm).or_else(near_pair).or_else(closer) {
             Some(r) => r,
             None => {
                 FALLBACKS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
@@ -721,6 +818,45 @@ mod tests {
 #[cfg(test)]
 mod mnp_tests {
     use super::*;
+
+    #[test]
+    fn pair_directions_are_the_moment_about_the_line_through_two_contacts() {
+        use crate::contact::ContactModel;
+        use crate::math::Vec3;
+        let ctx = GraspContext::new(Vec3::zeros(), 0.03);
+        let c = |p: Vec3, model| Contact {
+            point: p,
+            normal: -p.normalize(),
+            mu: 0.5,
+            finger: 0,
+            model,
+            gap: 0.0,
+        };
+        // Antipodal hard contacts on the x axis: the only direction orthogonal to both cones
+        // is the moment about x (torque part along x, no force part), both signs.
+        let hard = [
+            c(Vec3::new(0.03, 0.0, 0.0), ContactModel::Hard),
+            c(Vec3::new(-0.03, 0.0, 0.0), ContactModel::Hard),
+        ];
+        let ws: Vec<ContactWrenches> = hard.iter().map(|x| contact_wrenches(x, &ctx)).collect();
+        let d = pair_directions(&ws);
+        assert_eq!(d.len(), 2);
+        for u in &d {
+            assert!((u[3].abs() - 1.0).abs() < 1e-12, "{u:?}");
+            for w in &ws {
+                for v in [w.normal, w.tangent[0], w.tangent[1]] {
+                    assert!(dot(u, &v).abs() < 1e-12);
+                }
+            }
+        }
+        // Soft contacts resist that moment by torsion: no such direction.
+        let soft = hard.map(|x| Contact {
+            model: ContactModel::Soft { gamma: 0.1 },
+            ..x
+        });
+        let ws: Vec<ContactWrenches> = soft.iter().map(|x| contact_wrenches(x, &ctx)).collect();
+        assert!(pair_directions(&ws).is_empty());
+    }
 
     #[test]
     fn min_norm_point_by_hand() {

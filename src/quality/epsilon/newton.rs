@@ -25,8 +25,9 @@ use super::{dot, Norm, V6};
 use crate::math::Real;
 use crate::quality::ContactWrenches;
 
-/// Largest system: 6 + 1 + 16 multipliers + 3 kink rows per contact for 5 contacts + 1.
-const MAXN: usize = 48;
+/// Largest system: u (6), t, at most 6 equations (multipliers and kink rows; more would leave
+/// u no freedom, and such structures are skipped) and the sphere's multiplier.
+const MAXN: usize = 16;
 
 /// What a contact is in the guessed active structure.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -233,7 +234,8 @@ pub(crate) fn newton(ws: &[ContactWrenches], st: &[Structure], u0: &V6, norm: No
         .map(|w| dot(&w.normal, &w.normal).sqrt())
         .fold(1e-300, Real::max);
     let mut converged = false;
-    for _ in 0..30 {
+    let mut first: Option<Real> = None;
+    for iter in 0..20 {
         let models: Vec<Model> = (0..k).map(|j| model(&ws[j], &st[j], &u)).collect();
         let mut a = [[0.0; MAXN]; MAXN];
         let mut r = [0.0; MAXN];
@@ -297,6 +299,10 @@ pub(crate) fn newton(ws: &[ContactWrenches], st: &[Structure], u0: &V6, norm: No
         if res <= 1e-13 * scale {
             converged = true;
             break;
+        }
+        // Quadratic convergence or nothing: give up on a residual that stops shrinking.
+        if res > 1e3 * first.get_or_insert(res).max(1e-300) || (iter >= 8 && res > 1e-3 * scale) {
+            return None;
         }
         let mut d: [Real; MAXN] = std::array::from_fn(|i| -r[i]);
         if !solve(&mut a, &mut d, n) {
