@@ -12,7 +12,7 @@
 //! `epsilon = min_{|u| = 1} h(u)`; 0, with `NotForceClosure`, when the origin is not inside.
 //!
 //! The minimisation samples the support function on 2,048 well-spread directions (the signed
-//! axes and a Halton sequence), runs 20 steps of a cheap eta-steepest descent on the sphere
+//! axes and a Halton sequence), runs 10 steps of a cheap eta-steepest descent on the sphere
 //! from the best 64 (minus the min-norm element, by Wolfe's algorithm, of the projected
 //! gradients of the pieces within `eta` of the maximum; a piece's gradient is its support
 //! point `G_i f*`), and polishes the best 8 distinct local minima exactly: Newton's method on
@@ -33,7 +33,7 @@
 //! the example below), so the global one can be missed: over 40 random grasps (3-5 contacts,
 //! hard and soft) the worst value is 4e-16 (L1) and 4e-9 (Linf) relative above a search with
 //! 4 times the samples and descents, 3 times the steps and polishes; one evaluation takes
-//! 1.5-2.5 ms (the descents are most of it).
+//! 1.3-2 ms (the descents are most of it).
 //!
 //! ```
 //! use graspswarm::contact::{Contact, ContactModel};
@@ -538,7 +538,7 @@ fn pair_directions(ws: &[ContactWrenches]) -> Vec<V6> {
 /// Directions sampled, descents run, and exact polishes made.
 const SAMPLES: usize = 2048;
 const DESCENTS: usize = 64;
-const DESCENT_STEPS: usize = 20;
+const DESCENT_STEPS: usize = 10;
 const POLISHES: usize = 8;
 
 /// The Ferrari-Canny radius and its minimising direction: the support function on
