@@ -21,8 +21,9 @@
 //! contacts cannot resist the moment about the line through them, so for every pair the
 //! direction orthogonal to both cones is evaluated too: the face there holds both cone
 //! sections, a frequent minimum of the Linf norm where the stationarity equations have
-//! dependent rows. A descent that stalls far from its minimum is brought nearer by two steps
-//! of the convex-concave procedure on the polar set before Newton's method is tried again;
+//! dependent rows. A descent that stalls far from its minimum is brought nearer by up to
+//! three rounds of two steps of the convex-concave procedure on the polar set, Newton's
+//! method and the pair directions tried after each;
 //! only where all of these fail does that procedure run to convergence
 //! (`epsilon = 1 / max |u|` over `{h(u) <= 1}`, one Clarabel SOCP per step, which also proves
 //! non-force-closure when the polar set is unbounded).
@@ -635,20 +636,29 @@ pub(crate) fn search(ws: &[ContactWrenches], norm: Norm, p: &Search) -> (Real, V
         polished.push(h);
         // Newton's method; failing that, a pair direction near the descent's end and no
         // higher (the face the descent was heading for); only then the slow polish.
-        let near_pair = || {
+        let near_pair = |u: &V6, h: Real| {
             pairs
                 .iter()
-                .filter(|(hp, v)| *hp <= h * (1.0 + 1e-12) && dot(v, &u) > 0.9)
+                .filter(|(hp, v)| *hp <= h * (1.0 + 1e-12) && dot(v, u) > 0.9)
                 .min_by(|a, b| a.0.total_cmp(&b.0))
                 .copied()
         };
-        // A descent can stall far from its minimum; two convex-concave steps (big ones, far
-        // away) bring it near enough for Newton's method.
+        // A descent can stall far from its minimum; rounds of two convex-concave steps (big
+        // ones, far away) bring it near enough for Newton's method or a pair direction.
         let closer = || {
-            let (h2, u2) = polish_steps(ws, u, h, norm, 2);
-            exact(ws, &u2, h2, norm)
+            let (mut h2, mut u2) = (h, u);
+            for _ in 0..3 {
+                (h2, u2) = polish_steps(ws, u2, h2, norm, 2);
+                if let Some(r) = exact(ws, &u2, h2, norm).or_else(|| near_pair(&u2, h2)) {
+                    return Some(r);
+                }
+            }
+            None
         };
-        let (e, v) = match exact(ws, &u, h, norm).or_else(near_pair).or_else(closer) {
+        let (e, v) = match exact(ws, &u, h, norm)
+            .or_else(|| near_pair(&u, h))
+            .or_else(closer)
+        {
             Some(r) => r,
             None => {
                 FALLBACKS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
