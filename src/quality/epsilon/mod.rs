@@ -896,18 +896,22 @@ mod sweep_tests {
     use crate::math::{rpy, Iso3, Point3};
     use nalgebra as na;
 
+    /// A small deterministic generator of uniform numbers in [0, 1) for the tests.
+    pub(super) fn lcg(mut seed: u64) -> impl FnMut() -> f64 {
+        move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
     /// Twenty rotations of one grasp: every value lies within 1e-4 of the smallest found (the
     /// multi-start can settle in a slightly higher local minimum, never far).
     #[test]
     fn rotations_agree_within_the_documented_tolerance() {
         let cs = crate::contact::sphere_contacts(5, 0.03, 0.3, 0.5);
-        let mut seed = 5u64;
-        let mut rnd = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rnd = lcg(5);
         let values: Vec<f64> = (0..20)
             .map(|_| {
                 let iso = Iso3::from_parts(
@@ -938,20 +942,14 @@ mod sweep_tests {
 }
 
 #[cfg(test)]
-mod tuning {
+mod search_tests {
     use super::*;
     use crate::contact::ContactModel;
     use crate::math::{rpy, Iso3, Point3, Vec3};
 
     /// Random grasps: k contacts on a sphere, jittered normals, mixed friction and models.
     fn grasps() -> Vec<Vec<ContactWrenches>> {
-        let mut seed = 11u64;
-        let mut rnd = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rnd = super::sweep_tests::lcg(11);
         let mut out = Vec::new();
         for g in 0..40 {
             let k = 3 + g % 3;
