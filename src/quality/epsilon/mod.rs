@@ -111,16 +111,22 @@ pub fn support(ws: &[ContactWrenches], u: &V6, norm: Norm) -> Real {
     }
 }
 
-/// Minimum-norm point of the convex hull of `pts` (Wolfe 1976).
+/// Minimum-norm point of the convex hull of `pts` (Wolfe 1976). The corral holds affinely
+/// independent points, at most 7 in six dimensions, so every array is on the stack.
 fn min_norm_point(pts: &[V6]) -> V6 {
+    const CAP: usize = 8;
     let n = pts.len();
     if n == 0 {
         return [0.0; 6];
     }
-    let mut s: Vec<usize> = vec![(0..n)
+    let first = (0..n)
         .min_by(|&a, &b| dot(&pts[a], &pts[a]).total_cmp(&dot(&pts[b], &pts[b])))
-        .unwrap_or(0)];
-    let mut lam: Vec<Real> = vec![1.0];
+        .unwrap_or(0);
+    let mut s = [0usize; CAP];
+    let mut lam = [0.0; CAP];
+    let mut len = 1;
+    s[0] = first;
+    lam[0] = 1.0;
     let combo = |s: &[usize], l: &[Real]| {
         let mut x = [0.0; 6];
         for (&i, &c) in s.iter().zip(l) {
@@ -130,41 +136,39 @@ fn min_norm_point(pts: &[V6]) -> V6 {
         }
         x
     };
-    let mut x = pts[s[0]];
+    let mut x = pts[first];
     for _ in 0..100 {
         let xx = dot(&x, &x);
         let (j, vj) = (0..n)
             .map(|j| (j, dot(&pts[j], &x)))
             .min_by(|a, b| a.1.total_cmp(&b.1))
             .unwrap_or((0, xx));
-        if xx - vj <= 1e-14 * xx.max(1e-300) || s.contains(&j) {
+        if xx - vj <= 1e-14 * xx.max(1e-300) || s[..len].contains(&j) || len >= CAP {
             return x;
         }
-        s.push(j);
-        lam.push(0.0);
+        s[len] = j;
+        lam[len] = 0.0;
+        len += 1;
         for _ in 0..100 {
-            // Affine min-norm point over s: minimise |sum m_i p_i| with sum m_i = 1.
-            let m = s.len();
-            let mut a = nalgebra::DMatrix::<Real>::zeros(m + 1, m + 1);
-            let mut rhs = nalgebra::DVector::<Real>::zeros(m + 1);
+            // Affine min-norm point over the corral: minimise |sum m_i p_i| with sum m_i = 1.
+            let m = len;
+            let mut a = [[0.0; newton::MAXN]; newton::MAXN];
+            let mut rhs = [0.0; newton::MAXN];
             for r in 0..m {
                 for c in 0..m {
-                    a[(r, c)] = dot(&pts[s[r]], &pts[s[c]]);
+                    a[r][c] = dot(&pts[s[r]], &pts[s[c]]);
                 }
-                a[(r, m)] = 1.0;
-                a[(m, r)] = 1.0;
+                a[r][m] = 1.0;
+                a[m][r] = 1.0;
             }
             rhs[m] = 1.0;
-            let sol = a
-                .clone()
-                .lu()
-                .solve(&rhs)
-                .or_else(|| a.svd(true, true).solve(&rhs, 1e-14).ok());
-            let Some(sol) = sol else { return x };
-            let mu: Vec<Real> = (0..m).map(|i| sol[i]).collect();
+            if !newton::solve(&mut a, &mut rhs, m + 1) {
+                return x;
+            }
+            let mu = &rhs[..m];
             if mu.iter().all(|&v| v > 1e-15) {
-                lam = mu;
-                x = combo(&s, &lam);
+                lam[..m].copy_from_slice(mu);
+                x = combo(&s[..len], &lam[..len]);
                 break;
             }
             let mut theta: Real = 1.0;
@@ -176,18 +180,19 @@ fn min_norm_point(pts: &[V6]) -> V6 {
             for i in 0..m {
                 lam[i] += theta * (mu[i] - lam[i]);
             }
-            let mut k = 0;
-            while k < s.len() {
-                if lam[k] <= 1e-15 {
-                    s.remove(k);
-                    lam.remove(k);
-                } else {
-                    k += 1;
+            // Drop the points whose weight vanished.
+            let mut kept = 0;
+            for i in 0..len {
+                if lam[i] > 1e-15 {
+                    s[kept] = s[i];
+                    lam[kept] = lam[i];
+                    kept += 1;
                 }
             }
-            let t: Real = lam.iter().sum();
-            lam.iter_mut().for_each(|v| *v /= t);
-            x = combo(&s, &lam);
+            len = kept;
+            let t: Real = lam[..len].iter().sum();
+            lam[..len].iter_mut().for_each(|v| *v /= t);
+            x = combo(&s[..len], &lam[..len]);
         }
     }
     x
@@ -203,9 +208,18 @@ fn normalise(u: &mut V6) -> Real {
 
 /// The subgradient candidates of the support function at `u` within `eta`, projected onto the
 /// sphere's tangent space.
-fn candidates(ws: &[ContactWrenches], u: &V6, norm: Norm, eta: Real, out: &mut Vec<V6>) -> Real {
+fn candidates(
+    ws: &[ContactWrenches],
+    u: &V6,
+    norm: Norm,
+    eta: Real,
+    out: &mut Vec<V6>,
+    pieces: &mut Vec<(Real, V6)>,
+) -> Real {
     out.clear();
-    let pieces: Vec<(Real, V6)> = ws.iter().map(|w| piece(w, u)).collect();
+    pieces.clear();
+    pieces.extend(ws.iter().map(|w| piece(w, u)));
+    let pieces = &pieces[..];
     let project = |g: &V6| {
         let d = dot(g, u);
         let mut p = *g;
@@ -217,7 +231,7 @@ fn candidates(ws: &[ContactWrenches], u: &V6, norm: Norm, eta: Real, out: &mut V
     match norm {
         Norm::L1 => {
             let h = pieces.iter().map(|p| p.0).fold(0.0, Real::max);
-            for (v, g) in &pieces {
+            for (v, g) in pieces {
                 if *v >= h - eta {
                     out.push(project(g));
                 }
@@ -230,17 +244,20 @@ fn candidates(ws: &[ContactWrenches], u: &V6, norm: Norm, eta: Real, out: &mut V
         Norm::Linf => {
             let h: Real = pieces.iter().map(|p| p.0.max(0.0)).sum();
             let mut base = [0.0; 6];
-            let mut kinks = Vec::new();
-            for (v, g) in &pieces {
+            // At most 6 pieces at their kink are combined (64 candidates).
+            let mut kinks = [[0.0; 6]; 6];
+            let mut nk = 0;
+            for (v, g) in pieces {
                 if *v > eta {
                     for k in 0..6 {
                         base[k] += g[k];
                     }
-                } else if *v >= -eta {
-                    kinks.push(*g);
+                } else if *v >= -eta && nk < 6 {
+                    kinks[nk] = *g;
+                    nk += 1;
                 }
             }
-            let kinks = &kinks[..kinks.len().min(6)];
+            let kinks = &kinks[..nk];
             for mask in 0..(1usize << kinks.len()) {
                 let mut g = base;
                 for (b, kg) in kinks.iter().enumerate() {
@@ -270,11 +287,12 @@ fn refine(ws: &[ContactWrenches], mut u: V6, norm: Norm, steps: usize) -> (Real,
     let mut eta = 0.05 * h.max(1e-300);
     let mut step: Real = 0.05;
     let mut cands = Vec::new();
+    let mut pieces = Vec::with_capacity(ws.len());
     for _ in 0..steps {
         if h <= 0.0 {
             break;
         }
-        candidates(ws, &u, norm, eta, &mut cands);
+        candidates(ws, &u, norm, eta, &mut cands, &mut pieces);
         let d = min_norm_point(&cands);
         let dn = dot(&d, &d).sqrt();
         if dn <= 1e-12 * scale {

@@ -27,7 +27,7 @@ use crate::quality::ContactWrenches;
 
 /// Largest system: u (6), t, at most 6 equations (multipliers and kink rows; more would leave
 /// u no freedom, and such structures are skipped) and the sphere's multiplier.
-const MAXN: usize = 16;
+pub(crate) const MAXN: usize = 16;
 
 /// What a contact is in the guessed active structure.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -107,7 +107,7 @@ fn kink_rows(w: &ContactWrenches, s: &Structure, out: &mut [V6; 3]) -> usize {
 
 /// Gaussian elimination with partial pivoting on the leading `n x n` block; `false` when
 /// singular.
-fn solve(a: &mut [[Real; MAXN]; MAXN], b: &mut [Real; MAXN], n: usize) -> bool {
+pub(crate) fn solve(a: &mut [[Real; MAXN]; MAXN], b: &mut [Real; MAXN], n: usize) -> bool {
     let scale = (0..n)
         .flat_map(|i| (0..n).map(move |j| (i, j)))
         .map(|(i, j)| a[i][j].abs())
