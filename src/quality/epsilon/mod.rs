@@ -143,7 +143,7 @@ fn min_norm_point(pts: &[V6]) -> V6 {
             .map(|j| (j, dot(&pts[j], &x)))
             .min_by(|a, b| a.1.total_cmp(&b.1))
             .unwrap_or((0, xx));
-        if xx - vj <= 1e-14 * xx.max(1e-300) || s[..len].contains(&j) || len >= CAP {
+        if xx - vj <= 1e-14 * xx.max(1e-300) || s[..len].contains(&j) || len + 1 >= CAP {
             return x;
         }
         s[len] = j;
@@ -152,8 +152,8 @@ fn min_norm_point(pts: &[V6]) -> V6 {
         for _ in 0..100 {
             // Affine min-norm point over the corral: minimise |sum m_i p_i| with sum m_i = 1.
             let m = len;
-            let mut a = [[0.0; newton::MAXN]; newton::MAXN];
-            let mut rhs = [0.0; newton::MAXN];
+            let mut a = [[0.0; CAP]; CAP];
+            let mut rhs = [0.0; CAP];
             for r in 0..m {
                 for c in 0..m {
                     a[r][c] = dot(&pts[s[r]], &pts[s[c]]);

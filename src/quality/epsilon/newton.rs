@@ -107,30 +107,41 @@ fn kink_rows(w: &ContactWrenches, s: &Structure, out: &mut [V6; 3]) -> usize {
 
 /// Gaussian elimination with partial pivoting on the leading `n x n` block; `false` when
 /// singular.
-pub(crate) fn solve(a: &mut [[Real; MAXN]; MAXN], b: &mut [Real; MAXN], n: usize) -> bool {
-    let scale = (0..n)
-        .flat_map(|i| (0..n).map(move |j| (i, j)))
-        .map(|(i, j)| a[i][j].abs())
-        .fold(0.0, Real::max);
+pub(crate) fn solve<const N: usize>(a: &mut [[Real; N]; N], b: &mut [Real; N], n: usize) -> bool {
+    let n = n.min(N);
+    let mut scale: Real = 0.0;
+    for row in a.iter().take(n) {
+        for v in &row[..n] {
+            scale = scale.max(v.abs());
+        }
+    }
     if scale == 0.0 {
         return false;
     }
     for c in 0..n {
-        let p = (c..n)
-            .max_by(|&x, &y| a[x][c].abs().total_cmp(&a[y][c].abs()))
-            .unwrap_or(c);
-        if a[p][c].abs() <= 1e-13 * scale {
+        let mut p = c;
+        let mut best = a[c][c].abs();
+        for (r, row) in a.iter().enumerate().take(n).skip(c + 1) {
+            if row[c].abs() > best {
+                best = row[c].abs();
+                p = r;
+            }
+        }
+        if best <= 1e-13 * scale {
             return false;
         }
         a.swap(c, p);
         b.swap(c, p);
-        for r in c + 1..n {
-            let f = a[r][c] / a[c][c];
+        let (top, rest) = a.split_at_mut(c + 1);
+        let pivot = &top[c];
+        let inv = 1.0 / pivot[c];
+        for (i, row) in rest.iter_mut().take(n - c - 1).enumerate() {
+            let f = row[c] * inv;
             if f != 0.0 {
-                for k in c..n {
-                    a[r][k] -= f * a[c][k];
+                for (x, y) in row[c..n].iter_mut().zip(&pivot[c..n]) {
+                    *x -= f * y;
                 }
-                b[r] -= f * b[c];
+                b[c + 1 + i] -= f * b[c];
             }
         }
     }
