@@ -300,7 +300,7 @@ mod tests {
     }
 
     #[test]
-    fn eigenvalues_by_newton_match_the_closed_form() {
+    fn eigenvalues_by_halley_match_the_closed_form() {
         // diag(3, 2, 1) rotated; a planar set (smallest 0); a double smallest root; random.
         let r = rpy(0.3, -0.7, 1.1).to_rotation_matrix().into_inner();
         let d = nalgebra::Matrix3::from_diagonal(&Vec3::new(3.0, 2.0, 1.0));

@@ -32,9 +32,9 @@
 //! the minimiser, solved as a separate SOCP by [`ray_length`], to 1e-6, and that no sampled
 //! ray is shorter). Limits: the support function has many close local minima (1.6e-5 apart on
 //! the example below), so the global one can be missed: over 40 random grasps (3-5 contacts,
-//! hard and soft) the worst value is 4e-16 (L1) and 4e-9 (Linf) relative above a search with
-//! 4 times the samples and descents, 3 times the steps and polishes; one evaluation takes
-//! 1.3-2 ms (the descents are most of it).
+//! hard and soft) the worst value is 4e-16 (L1) and 3e-9 (Linf) relative above a search with
+//! 4 times the samples and descents, 6 times the steps and 3 times the polishes; one
+//! evaluation takes 0.7-1.4 ms.
 //!
 //! ```
 //! use graspswarm::contact::{Contact, ContactModel};
