@@ -1000,7 +1000,7 @@ mod search_tests {
         out
     }
 
-    /// The default search against one with 4 times the samples, 4 times the descents, 3
+    /// The default search against one with 4 times the samples, 4 times the descents, 6
     /// times the steps and 3 times the polishes, on random grasps: within 1e-6 relative.
     #[test]
     fn default_search_matches_a_much_larger_one() {
