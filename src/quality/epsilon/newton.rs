@@ -155,6 +155,16 @@ pub(crate) fn solve<const N: usize>(a: &mut [[Real; N]; N], b: &mut [Real; N], n
     true
 }
 
+/// Contact `j`'s weight in the stationarity equation: 1 for a positive (Linf) piece, its
+/// multiplier for an active one (`eq` lists the active contacts, `lam` their multipliers).
+fn weight(st: &[Structure], eq: &[usize], lam: &[Real], j: usize) -> Real {
+    match st[j].role {
+        Role::Positive => 1.0,
+        Role::Equal => eq.iter().position(|&e| e == j).map_or(0.0, |i| lam[i]),
+        Role::Inactive => 0.0,
+    }
+}
+
 /// Newton's method from `u0` with the structure `st`; returns the unit direction when it
 /// converges to a stationary point of that structure.
 pub(crate) fn newton(ws: &[ContactWrenches], st: &[Structure], u0: &V6, norm: Norm) -> Option<V6> {
@@ -251,13 +261,8 @@ pub(crate) fn newton(ws: &[ContactWrenches], st: &[Structure], u0: &V6, norm: No
         let mut a = [[0.0; MAXN]; MAXN];
         let mut r = [0.0; MAXN];
         // Stationarity residual and its Jacobian.
-        let weight = |j: usize, lam: &[Real]| match st[j].role {
-            Role::Positive => 1.0,
-            Role::Equal => lam[eq.iter().position(|&e| e == j).unwrap_or(0)],
-            Role::Inactive => 0.0,
-        };
         for j in 0..k {
-            let wj = weight(j, &lam);
+            let wj = weight(st, &eq, &lam, j);
             if wj == 0.0 {
                 continue;
             }
@@ -350,11 +355,7 @@ pub(crate) fn newton(ws: &[ContactWrenches], st: &[Structure], u0: &V6, norm: No
         }
     }
     for j in 0..k {
-        let wj = match st[j].role {
-            Role::Positive => 1.0,
-            Role::Equal => lam[eq.iter().position(|&e| e == j).unwrap_or(0)],
-            Role::Inactive => 0.0,
-        };
+        let wj = weight(st, &eq, &lam, j);
         let mine: Vec<Real> = rows
             .iter()
             .zip(&sig)
