@@ -586,10 +586,6 @@ impl Search {
     };
 }
 
-/// Calls of the slow fallback polish (the convex-concave procedure), for the tests.
-pub(crate) static FALLBACKS: std::sync::atomic::AtomicUsize =
-    std::sync::atomic::AtomicUsize::new(0);
-
 pub(crate) fn search(ws: &[ContactWrenches], norm: Norm, p: &Search) -> (Real, V6) {
     /// Sampled direction sets by size, made once.
     type Cache = std::sync::Mutex<Vec<(usize, &'static [V6])>>;
@@ -678,10 +674,7 @@ pub(crate) fn search(ws: &[ContactWrenches], norm: Norm, p: &Search) -> (Real, V
             .or_else(closer)
         {
             Some(r) => r,
-            None => {
-                FALLBACKS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                polish(ws, u, h, norm)
-            }
+            None => polish(ws, u, h, norm),
         };
         if e < best.0 {
             best = (e, v);
