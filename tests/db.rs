@@ -663,3 +663,255 @@ fn storing_a_run_leaves_foreign_keys_enforced() {
     drop(db);
     std::fs::remove_dir_all(&d).unwrap();
 }
+
+#[test]
+fn a_version_1_file_with_grasps_is_migrated_without_loss() {
+    // Build a version-1 file holding the rows of a fresh run, then open it: the migration to
+    // the current schema keeps every grasp, metric and view, and the queries read the same.
+    let d = tmp("migrate-v1");
+    let new = d.join("new.db");
+    plan(&new, &["--particles", "40", "--iterations", "10"]);
+    plan(&new, &["--object", "cube"]);
+    let old = d.join("v1.db");
+    {
+        let c = rusqlite::Connection::open(&old).unwrap();
+        c.execute_batch(graspswarm::db::schema::MIGRATIONS[0])
+            .unwrap();
+        c.execute_batch(&format!(
+            "PRAGMA application_id = {}; PRAGMA user_version = 1;",
+            graspswarm::db::schema::APPLICATION_ID
+        ))
+        .unwrap();
+        c.execute("ATTACH DATABASE ?1 AS src", [new.to_str().unwrap()])
+            .unwrap();
+        for table in [
+            "hands",
+            "objects",
+            "runs",
+            "history",
+            "metric_kinds",
+            "grasps",
+            "grasp_data",
+        ] {
+            c.execute_batch(&format!(
+                "INSERT INTO main.{table} SELECT * FROM src.{table};"
+            ))
+            .unwrap();
+        }
+        c.execute_batch(
+            "INSERT INTO main.metrics(grasp_id, metric_id, value, status)
+                 SELECT grasp_id, metric_id, value, status FROM src.metrics;
+             DETACH DATABASE src;",
+        )
+        .unwrap();
+        let kinds: Vec<(i64, String)> = c
+            .prepare("SELECT id, name FROM metric_kinds ORDER BY id")
+            .unwrap()
+            .query_map([], |r| Ok((r.get(0)?, r.get(1)?)))
+            .unwrap()
+            .map(|r| r.unwrap())
+            .collect();
+        c.execute_batch(&graspswarm::db::schema::grasp_view_sql(&kinds))
+            .unwrap();
+        let v1_index: i64 = c
+            .query_row(
+                "SELECT count(*) FROM sqlite_master WHERE name = 'metrics_value'",
+                [],
+                |r| r.get(0),
+            )
+            .unwrap();
+        assert_eq!(v1_index, 1, "the file is in the version-1 layout");
+    }
+    let migrated = Database::open(&old).unwrap();
+    let reference = Database::open_read_only(&new).unwrap();
+    assert_eq!(migrated.integrity_check().unwrap(), "ok");
+    let c = migrated.connection();
+    let version: i32 = c
+        .query_row("PRAGMA user_version", [], |r| r.get(0))
+        .unwrap();
+    assert_eq!(version, graspswarm::db::schema::SCHEMA_VERSION);
+    // The metrics are now clustered by metric, and the old index is gone.
+    let pk: Vec<String> = c
+        .prepare("SELECT name FROM pragma_index_info((SELECT name FROM pragma_index_list('metrics') WHERE origin = 'pk'))")
+        .unwrap()
+        .query_map([], |r| r.get(0))
+        .unwrap()
+        .map(|r| r.unwrap())
+        .collect();
+    assert_eq!(pk, ["metric_id", "grasp_id"]);
+    let old_index: i64 = c
+        .query_row(
+            "SELECT count(*) FROM sqlite_master WHERE name IN ('metrics_value', 'grasps_object')",
+            [],
+            |r| r.get(0),
+        )
+        .unwrap();
+    assert_eq!(old_index, 0);
+    for q in [
+        GraspQuery::default(),
+        GraspQuery {
+            filter: Some("stability < 0.45 and not mngf > 1".into()),
+            ..Default::default()
+        },
+        GraspQuery {
+            object: Some("cube".into()),
+            ..Default::default()
+        },
+    ] {
+        let a = migrated.grasps(&q).unwrap();
+        let b = reference.grasps(&q).unwrap();
+        assert!(!a.rows.is_empty());
+        assert_eq!(a.to_csv(), b.to_csv());
+        let a = migrated.grasp_records(&q).unwrap();
+        let b = reference.grasp_records(&q).unwrap();
+        assert_eq!(
+            serde_json::to_string(&a).unwrap(),
+            serde_json::to_string(&b).unwrap()
+        );
+    }
+    let view = |db: &Database| -> Vec<String> {
+        let mut st = db
+            .connection()
+            .prepare("SELECT * FROM grasp_view ORDER BY grasp_id")
+            .unwrap();
+        let n = st.column_count();
+        st.query_map([], |r| {
+            Ok((0..n)
+                .map(|i| format!("{:?}", r.get_ref(i).unwrap()))
+                .collect::<Vec<_>>()
+                .join(","))
+        })
+        .unwrap()
+        .map(|r| r.unwrap())
+        .collect()
+    };
+    assert_eq!(view(&migrated), view(&reference));
+    drop(migrated);
+    drop(reference);
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn a_large_selection_reads_the_same_as_the_grasp_view() {
+    // Over 4,096 grasps the metric columns are read on two connections: every cell must
+    // still equal what the `grasp_view` view shows, NULLs (metrics a grasp lacks, or
+    // undefined values) included.
+    use graspswarm::db::WristRecord;
+    use graspswarm::db::{GraspRecord, HandRecord, MetricRecord, ObjectRecord, RunRecord};
+    let d = tmp("large");
+    let f = d.join("g.db");
+    let mut db = Database::open(&f).unwrap();
+    let hand = HandRecord::from_hand(&graspswarm::hand::human::human_hand(), None);
+    let object =
+        ObjectRecord::from_object(&graspswarm::object::Object::builtin("sphere").unwrap(), 1.0)
+            .unwrap();
+    let names = graspswarm::quality::metric_names();
+    let grasps: Vec<GraspRecord> = (0..6000)
+        .map(|i| {
+            let x = i as f64;
+            GraspRecord {
+                id: None,
+                run: None,
+                hand: None,
+                object: None,
+                dofs: vec![x * 1e-3, 0.5],
+                wrist: WristRecord {
+                    xyz: [0.0, 0.0, 0.1],
+                    quat_wxyz: [1.0, 0.0, 0.0, 0.0],
+                },
+                quality_input: serde_json::from_str(
+                    r#"{"contacts": [{"point": [0.025, 0, 0], "normal": [-1, 0, 0], "mu": 0.5}]}"#,
+                )
+                .unwrap(),
+                fingers: vec!["thumb".into()],
+                feasible: i % 3 != 0,
+                violation: 0.0,
+                objectives: vec![x],
+                pareto_rank: i % 4,
+                // Every seventh grasp lacks a metric; every fifth value is undefined.
+                metrics: names
+                    .iter()
+                    .enumerate()
+                    .filter(|(k, _)| (i + k) % 7 != 0)
+                    .map(|(k, n)| MetricRecord {
+                        metric: n.to_string(),
+                        value: ((i + k) % 5 != 0).then_some(x + k as f64 / 10.0),
+                        status: if (i + k) % 5 != 0 { "ok" } else { "infeasible" }.into(),
+                    })
+                    .collect(),
+            }
+        })
+        .collect();
+    let run = db
+        .begin_run(
+            &RunRecord {
+                version: "test".into(),
+                command: "test".into(),
+                config: "{}".into(),
+                seed: 1,
+                algorithm: "none".into(),
+                particles: grasps.len(),
+                iterations: 0,
+                objectives: vec!["stability".into()],
+                reference: None,
+            },
+            &hand,
+            &object,
+        )
+        .unwrap();
+    assert_eq!(db.finish_run(run, &grasps, 0, 0.0).unwrap().new, 6000);
+    let table = db
+        .grasps(&GraspQuery {
+            filter: Some("mngf >= 0".into()),
+            ..Default::default()
+        })
+        .unwrap();
+    let all = db.grasps(&GraspQuery::default()).unwrap();
+    assert_eq!(all.rows.len(), 6000);
+    assert!(table.rows.len() > 4096, "{}", table.rows.len());
+    let mut st = db
+        .connection()
+        .prepare("SELECT * FROM grasp_view ORDER BY grasp_id")
+        .unwrap();
+    let view_cols: Vec<String> = st.column_names().iter().map(|s| s.to_string()).collect();
+    let view: Vec<Vec<String>> = st
+        .query_map([], |r| {
+            Ok((0..view_cols.len())
+                .map(|i| format!("{:?}", r.get_ref(i).unwrap()))
+                .collect())
+        })
+        .unwrap()
+        .map(|r| r.unwrap())
+        .collect();
+    let show = |c: &graspswarm::db::Cell| match c {
+        graspswarm::db::Cell::Null => "Null".to_string(),
+        graspswarm::db::Cell::Int(i) => format!("Integer({i})"),
+        graspswarm::db::Cell::Real(r) => format!("Real({r:?})"),
+        graspswarm::db::Cell::Text(t) => format!("Text({t:?})"),
+    };
+    let mut nulls = 0;
+    for (row, v) in all.rows.iter().zip(&view) {
+        for (c, name) in all.columns.iter().enumerate() {
+            if name == "hand" || name == "object" || name == "fingers" {
+                continue; // text cells: compared by value below
+            }
+            let k = view_cols.iter().position(|n| n == name).unwrap();
+            assert_eq!(show(&row[c]), v[k], "column {name} of grasp {:?}", row[0]);
+            nulls += usize::from(matches!(row[c], graspswarm::db::Cell::Null));
+        }
+        assert_eq!(row[2].text(), "human");
+    }
+    assert!(nulls > 6000, "{nulls}");
+    // The filtered table is the matching subset of the full one.
+    let mngf = all.column("mngf").unwrap();
+    let expect: Vec<&Vec<graspswarm::db::Cell>> = all
+        .rows
+        .iter()
+        .filter(|r| r[mngf].as_f64().is_some_and(|v| v >= 0.0))
+        .collect();
+    assert_eq!(table.rows.len(), expect.len());
+    for (a, b) in table.rows.iter().zip(expect) {
+        assert_eq!(a, b);
+    }
+    std::fs::remove_dir_all(&d).unwrap();
+}

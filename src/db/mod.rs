@@ -84,6 +84,8 @@ fn read_only(path: &Path) -> Result<Connection> {
     .map_err(|e| db_err(path, e))?;
     conn.busy_timeout(BUSY_TIMEOUT)
         .map_err(|e| db_err(path, e))?;
+    conn.execute_batch("PRAGMA mmap_size = 17179869184;")
+        .map_err(|e| db_err(path, e))?;
     Ok(conn)
 }
 

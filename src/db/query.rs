@@ -125,38 +125,53 @@ impl Table {
 
     /// Render as an aligned text table; reals with 6 significant digits.
     pub fn to_text(&self) -> String {
-        let cells: Vec<Vec<String>> = self
-            .rows
-            .iter()
-            .map(|r| {
-                r.iter()
-                    .map(|c| match c {
-                        Cell::Null => "-".into(),
-                        Cell::Real(v) => format!("{v:.6}"),
-                        c => c.text(),
-                    })
-                    .collect()
-            })
-            .collect();
-        let mut w: Vec<usize> = self.columns.iter().map(String::len).collect();
-        for r in &cells {
-            for (i, c) in r.iter().enumerate() {
-                w[i] = w[i].max(c.len());
+        use std::fmt::Write;
+        // Every cell is formatted once into one buffer (no allocation per cell), then padded.
+        let ncol = self.columns.len();
+        let mut buf = String::with_capacity(12 * ncol * (self.rows.len() + 1));
+        let mut ends: Vec<usize> = Vec::with_capacity(ncol * (self.rows.len() + 1));
+        for c in &self.columns {
+            buf.push_str(c);
+            ends.push(buf.len());
+        }
+        for r in &self.rows {
+            for i in 0..ncol {
+                match r.get(i).unwrap_or(&Cell::Null) {
+                    Cell::Null => buf.push('-'),
+                    Cell::Real(v) => {
+                        let _ = write!(buf, "{v:.6}");
+                    }
+                    Cell::Int(v) => {
+                        let _ = write!(buf, "{v}");
+                    }
+                    Cell::Text(t) => buf.push_str(t),
+                }
+                ends.push(buf.len());
             }
         }
-        let mut out = String::new();
-        let line = |cols: &[String], out: &mut String| {
-            let s: Vec<String> = cols
-                .iter()
-                .enumerate()
-                .map(|(i, c)| format!("{c:>width$}", width = w[i]))
-                .collect();
-            out.push_str(s.join("  ").trim_end());
+        let cell = |k: usize| &buf[if k == 0 { 0 } else { ends[k - 1] }..ends[k]];
+        let mut w = vec![0; ncol];
+        for k in 0..ends.len() {
+            let i = k % ncol;
+            w[i] = w[i].max(cell(k).chars().count());
+        }
+        let mut out =
+            String::with_capacity((w.iter().sum::<usize>() + 2 * ncol) * (self.rows.len() + 1));
+        for line in 0..=self.rows.len() {
+            let start = out.len();
+            for (i, width) in w.iter().enumerate() {
+                let c = cell(line * ncol + i);
+                if i > 0 {
+                    out.push_str("  ");
+                }
+                for _ in c.chars().count()..*width {
+                    out.push(' ');
+                }
+                out.push_str(c);
+            }
+            let trimmed = out[start..].trim_end().len();
+            out.truncate(start + trimmed);
             out.push('\n');
-        };
-        line(&self.columns, &mut out);
-        for r in &cells {
-            line(r, &mut out);
         }
         out
     }
@@ -432,14 +447,15 @@ impl Database {
         }
         let id = self.metric_id(name, text)?;
         self.ids(
-            "SELECT grasp_id FROM metrics WHERE metric_id = ?1 AND value IS NOT NULL",
+            "SELECT grasp_id FROM metrics WHERE metric_id = ?1 AND value IS NOT NULL ORDER BY grasp_id",
             &[&id],
-            false,
+            true,
         )
     }
 
-    /// The sorted ids of the grasps a filter selects. Each metric comparison is one range
-    /// of the `(metric_id, value)` index; `and`, `or` and `not` are set operations.
+    /// The sorted ids of the grasps a filter selects. Each metric comparison reads that
+    /// metric's rows only (`metrics` is clustered by `(metric_id, grasp_id)`), in grasp
+    /// order; `and`, `or` and `not` are merges of sorted id lists.
     fn eval(&self, f: &Filter, text: &str) -> Result<Vec<i64>> {
         Ok(match f {
             Filter::Compare(name, op, v) => {
@@ -456,9 +472,10 @@ impl Database {
                     self.ids(&sql, &[v], true)?
                 } else {
                     let id = self.metric_id(name, text)?;
-                    let sql =
-                        format!("SELECT grasp_id FROM metrics WHERE metric_id = ?1 AND {cmp}");
-                    self.ids(&sql, &[&id, v], false)?
+                    let sql = format!(
+                        "SELECT grasp_id FROM metrics WHERE metric_id = ?1 AND {cmp} ORDER BY grasp_id"
+                    );
+                    self.ids(&sql, &[&id, v], true)?
                 }
             }
             Filter::And(a, b) => intersect(&self.eval(a, text)?, &self.eval(b, text)?),
@@ -492,7 +509,9 @@ impl Database {
         }
         if let Some(o) = &q.object {
             sets.push(self.ids(
-                "SELECT g.id FROM grasps g JOIN objects o ON o.id = g.object_id WHERE o.name = ?1",
+                // Object, then hand (a handful), then the `(hand_id, object_id, ..)` key.
+                "SELECT g.id FROM objects o CROSS JOIN hands h CROSS JOIN grasps g
+                 WHERE o.name = ?1 AND g.hand_id = h.id AND g.object_id = o.id",
                 &[o],
                 false,
             )?);
@@ -522,6 +541,45 @@ impl Database {
             ids.truncate(l);
         }
         Ok(ids)
+    }
+
+    /// The grasp columns of `grasp_view` for sorted ids, in rows of `width` cells (the metric
+    /// cells left NULL), with the ids found.
+    fn grasp_rows(&self, ids: &[i64], width: usize) -> Result<(Vec<Vec<Cell>>, Vec<i64>)> {
+        let hands = self.names_by_id("hands")?;
+        let objects = self.names_by_id("objects")?;
+        let mut rows: Vec<Vec<Cell>> = Vec::with_capacity(ids.len());
+        let mut row_ids: Vec<i64> = Vec::with_capacity(ids.len());
+        // Batches of ids in `IN (...)` lists: one statement per batch, a seek per id.
+        for chunk in ids.chunks(CHUNK) {
+            let list = vec!["?"; chunk.len()].join(",");
+            let mut g = self
+                .conn
+                .prepare_cached(&format!(
+                    "SELECT id, run_id, hand_id, object_id, n_contacts, fingers, feasible, violation,
+                            pareto_rank FROM grasps WHERE id IN ({list}) ORDER BY id"
+                ))
+                .map_err(|e| self.err(e))?;
+            let mut rs = g
+                .query(rusqlite::params_from_iter(chunk.iter()))
+                .map_err(|e| self.err(e))?;
+            while let Some(r) = rs.next().map_err(|e| self.err(e))? {
+                let e = |e| self.err(e);
+                let mut row = vec![Cell::Null; width];
+                let id: i64 = r.get(0).map_err(e)?;
+                row[0] = Cell::Int(id);
+                row[1] = Cell::Int(r.get(1).map_err(e)?);
+                let (h, o): (i64, i64) = (r.get(2).map_err(e)?, r.get(3).map_err(e)?);
+                row[2] = Cell::Text(hands.get(&h).cloned().unwrap_or_default());
+                row[3] = Cell::Text(objects.get(&o).cloned().unwrap_or_default());
+                for (c, cell) in row.iter_mut().enumerate().take(9).skip(4) {
+                    *cell = Cell::from_ref(r.get_ref(c).map_err(e)?);
+                }
+                row_ids.push(id);
+                rows.push(row);
+            }
+        }
+        Ok((rows, row_ids))
     }
 
     fn names_by_id(&self, table: &str) -> Result<std::collections::HashMap<i64, String>> {
@@ -557,58 +615,44 @@ impl Database {
         .collect();
         columns.extend(kinds.iter().map(|k| k.1.clone()));
         let base = 9;
-        let kind_col: std::collections::HashMap<i64, usize> = kinds
-            .iter()
-            .enumerate()
-            .map(|(i, k)| (k.0, base + i))
-            .collect();
-        let hands = self.names_by_id("hands")?;
-        let objects = self.names_by_id("objects")?;
-        let mut rows: Vec<Vec<Cell>> = Vec::with_capacity(ids.len());
-        let mut at: std::collections::HashMap<i64, usize> = std::collections::HashMap::new();
-        // Batches of ids in `IN (...)` lists: one statement per batch, an index seek per id.
-        for chunk in ids.chunks(CHUNK) {
-            let list = vec!["?"; chunk.len()].join(",");
-            let params = rusqlite::params_from_iter(chunk.iter());
-            let mut g = self
-                .conn
-                .prepare_cached(&format!(
-                    "SELECT id, run_id, hand_id, object_id, n_contacts, fingers, feasible, violation,
-                            pareto_rank FROM grasps WHERE id IN ({list}) ORDER BY id"
-                ))
-                .map_err(|e| self.err(e))?;
-            let mut rs = g.query(params).map_err(|e| self.err(e))?;
-            while let Some(r) = rs.next().map_err(|e| self.err(e))? {
-                let e = |e| self.err(e);
-                let mut row = vec![Cell::Null; base + kinds.len()];
-                let id: i64 = r.get(0).map_err(e)?;
-                row[0] = Cell::Int(id);
-                row[1] = Cell::Int(r.get(1).map_err(e)?);
-                let (h, o): (i64, i64) = (r.get(2).map_err(e)?, r.get(3).map_err(e)?);
-                row[2] = Cell::Text(hands.get(&h).cloned().unwrap_or_default());
-                row[3] = Cell::Text(objects.get(&o).cloned().unwrap_or_default());
-                for (c, cell) in row.iter_mut().enumerate().take(9).skip(4) {
-                    *cell = Cell::from_ref(r.get_ref(c).map_err(e)?);
-                }
-                at.insert(id, rows.len());
-                rows.push(row);
+        let kind_ids: Vec<i64> = kinds.iter().map(|k| k.0).collect();
+        // A large selection reads half of the metric columns on a second connection (WAL
+        // readers run in parallel; grasps are never changed once stored, so both read the
+        // same values) while this one reads the grasp rows and the other half.
+        let split = if ids.len() >= PARALLEL_ROWS {
+            kind_ids.len() / 2
+        } else {
+            0
+        };
+        let path = &self.path;
+        let (mut rows, row_ids, mut cols) = std::thread::scope(|scope| -> Result<_> {
+            let helper = (split > 0).then(|| {
+                let (ids, kinds) = (&ids, &kind_ids[..split]);
+                scope.spawn(move || -> Result<Vec<Vec<Cell>>> {
+                    let conn = super::read_only(path)?;
+                    metric_columns(&conn, ids, kinds).map_err(|e| super::db_err(path, e))
+                })
+            });
+            let (rows, row_ids) = self.grasp_rows(&ids, base + kinds.len())?;
+            let rest =
+                metric_columns(&self.conn, &ids, &kind_ids[split..]).map_err(|e| self.err(e))?;
+            let mut cols = match helper {
+                Some(h) => h
+                    .join()
+                    .map_err(|_| self.err("the metric reader thread failed"))??,
+                None => Vec::new(),
+            };
+            cols.extend(rest);
+            Ok((rows, row_ids, cols))
+        })?;
+        // Grasps that vanished between the selection and the read are left out.
+        let mut j = 0;
+        for (row, id) in rows.iter_mut().zip(&row_ids) {
+            while ids[j] != *id {
+                j += 1;
             }
-            drop(rs);
-            let mut m = self
-                .conn
-                .prepare_cached(&format!(
-                    "SELECT grasp_id, metric_id, value FROM metrics WHERE grasp_id IN ({list})"
-                ))
-                .map_err(|e| self.err(e))?;
-            let mut rs = m
-                .query(rusqlite::params_from_iter(chunk.iter()))
-                .map_err(|e| self.err(e))?;
-            while let Some(r) = rs.next().map_err(|e| self.err(e))? {
-                let e = |e| self.err(e);
-                let (g, k): (i64, i64) = (r.get(0).map_err(e)?, r.get(1).map_err(e)?);
-                if let (Some(&i), Some(&c)) = (at.get(&g), kind_col.get(&k)) {
-                    rows[i][c] = Cell::from_ref(r.get_ref(2).map_err(e)?);
-                }
+            for (k, col) in cols.iter_mut().enumerate() {
+                row[base + k] = std::mem::replace(&mut col[j], Cell::Null);
             }
         }
         Ok(Table { columns, rows })
@@ -661,8 +705,8 @@ impl Database {
         let mut st = self
             .conn
             .prepare_cached(
-                "SELECT k.name, m.value, m.status FROM metrics m JOIN metric_kinds k ON k.id = m.metric_id
-                 WHERE m.grasp_id = ?1 ORDER BY k.id",
+                "SELECT k.name, m.value, m.status FROM metric_kinds k
+                 JOIN metrics m ON m.metric_id = k.id AND m.grasp_id = ?1 ORDER BY k.id",
             )
             .map_err(|e| self.err(e))?;
         for g in &mut out {
@@ -837,6 +881,48 @@ fn object_row(r: &rusqlite::Row<'_>) -> rusqlite::Result<ObjectRecord> {
 
 /// Ids per `IN (...)` batch.
 const CHUNK: usize = 500;
+
+/// Selections at least this large read their metric columns on two connections.
+const PARALLEL_ROWS: usize = 4096;
+
+/// The values of metric kinds for sorted grasp ids: `out[k][i]` is kind `kinds[k]` of grasp
+/// `ids[i]` (NULL where it has none). Both `IN` lists make one primary-key seek per (kind,
+/// grasp); kind ids are integers read from the file, written into the text as such.
+fn metric_columns(
+    conn: &rusqlite::Connection,
+    ids: &[i64],
+    kinds: &[i64],
+) -> rusqlite::Result<Vec<Vec<Cell>>> {
+    let mut out = vec![vec![Cell::Null; ids.len()]; kinds.len()];
+    if kinds.is_empty() {
+        return Ok(out);
+    }
+    let kind_list = kinds
+        .iter()
+        .map(|k| k.to_string())
+        .collect::<Vec<_>>()
+        .join(",");
+    for (c, chunk) in ids.chunks(CHUNK).enumerate() {
+        let list = vec!["?"; chunk.len()].join(",");
+        let mut m = conn.prepare_cached(&format!(
+            "SELECT grasp_id, metric_id, value FROM metrics
+             WHERE metric_id IN ({kind_list}) AND grasp_id IN ({list})"
+        ))?;
+        let mut rs = m.query(rusqlite::params_from_iter(chunk.iter()))?;
+        // Rows come kind by kind, each in grasp order.
+        let mut kind = (i64::MIN, None);
+        while let Some(r) = rs.next()? {
+            let (g, k): (i64, i64) = (r.get(0)?, r.get(1)?);
+            if kind.0 != k {
+                kind = (k, kinds.iter().position(|&x| x == k));
+            }
+            if let (Ok(i), Some(j)) = (chunk.binary_search(&g), kind.1) {
+                out[j][c * CHUNK + i] = Cell::from_ref(r.get_ref(2)?);
+            }
+        }
+    }
+    Ok(out)
+}
 
 /// Intersection of sorted id lists.
 fn intersect(a: &[i64], b: &[i64]) -> Vec<i64> {

@@ -122,6 +122,32 @@ pub(crate) fn upsert_object(tx: &Transaction<'_>, o: &ObjectRecord) -> rusqlite:
     })
 }
 
+/// Grasps serialised per chunk by the encoding thread of [`insert_grasps`].
+const ENCODE_CHUNK: usize = 1024;
+
+/// A grasp's columns that take work to compute: its JSON texts (dofs, wrist, contacts,
+/// objectives), its near-duplicate key, and its finger list.
+struct Encoded {
+    text: [String; 4],
+    key: i64,
+    fingers: String,
+}
+
+impl Encoded {
+    fn new(g: &GraspRecord) -> Encoded {
+        Encoded {
+            text: [
+                json(&g.dofs),
+                json(&g.wrist),
+                json(&g.quality_input),
+                json(&g.objectives),
+            ],
+            key: g.config_key(),
+            fingers: g.fingers.join(","),
+        }
+    }
+}
+
 /// Insert grasps (and their metrics) for a run; near-duplicates of stored grasps of the same
 /// hand and object are skipped. Returns how many were new.
 pub(crate) fn insert_grasps(
@@ -153,49 +179,70 @@ pub(crate) fn insert_grasps(
     let mut met = tx.prepare_cached(
         "INSERT INTO metrics(grasp_id, metric_id, value, status) VALUES (?1, ?2, ?3, ?4)",
     )?;
-    // Serialise in parallel before taking the table locks' time.
-    use rayon::prelude::*;
-    let text: Vec<[String; 4]> = grasps
-        .par_iter()
-        .map(|g| {
-            [
-                json(&g.dofs),
-                json(&g.wrist),
-                json(&g.quality_input),
-                json(&g.objectives),
-            ]
-        })
-        .collect();
-    let keys: Vec<i64> = grasps.par_iter().map(GraspRecord::config_key).collect();
+    // A second thread serialises the JSON columns (and near-duplicate keys) chunk by chunk
+    // while this one inserts: the text of later grasps is ready by the time SQLite needs it.
+    let first: Vec<(&str, i64)> = grasps.first().map_or(Vec::new(), |g| {
+        g.metrics
+            .iter()
+            .map(|m| {
+                (
+                    m.metric.as_str(),
+                    kinds.get(&m.metric).copied().unwrap_or_default(),
+                )
+            })
+            .collect()
+    });
+    let mut status: Option<String> = None;
     let mut new = 0;
-    for ((g, t), key) in grasps.iter().zip(&text).zip(&keys) {
-        let n = ins.execute(params![
-            run,
-            hand,
-            object,
-            key,
-            g.quality_input.contacts.len() as i64,
-            g.fingers.join(","),
-            g.feasible,
-            g.violation,
-            g.pareto_rank as i64
-        ])?;
-        if n == 0 {
-            continue;
+    std::thread::scope(|scope| -> rusqlite::Result<()> {
+        let (send, receive) = std::sync::mpsc::sync_channel::<Vec<Encoded>>(4);
+        scope.spawn(move || {
+            for chunk in grasps.chunks(ENCODE_CHUNK) {
+                if send.send(chunk.iter().map(Encoded::new).collect()).is_err() {
+                    return; // the inserting side stopped on an error
+                }
+            }
+        });
+        for (chunk, encoded) in grasps.chunks(ENCODE_CHUNK).zip(receive.iter()) {
+            for (g, e) in chunk.iter().zip(&encoded) {
+                let n = ins.execute(params![
+                    run,
+                    hand,
+                    object,
+                    e.key,
+                    g.quality_input.contacts.len() as i64,
+                    e.fingers,
+                    g.feasible,
+                    g.violation,
+                    g.pareto_rank as i64
+                ])?;
+                if n == 0 {
+                    continue;
+                }
+                new += 1;
+                let id = tx.last_insert_rowid();
+                data.execute(params![id, e.text[0], e.text[1], e.text[2], e.text[3]])?;
+                // Bindings persist across executions: bind the grasp once, the status only
+                // when it changes, and look a kind up only when its name is not the one in
+                // the same position of the first grasp.
+                met.raw_bind_parameter(1, id)?;
+                for (j, m) in g.metrics.iter().enumerate() {
+                    let kind = match first.get(j) {
+                        Some((name, kind)) if *name == m.metric => *kind,
+                        _ => kinds.get(&m.metric).copied().unwrap_or_default(),
+                    };
+                    met.raw_bind_parameter(2, kind)?;
+                    met.raw_bind_parameter(3, m.value.filter(|v| v.is_finite()))?;
+                    if status.as_deref() != Some(m.status.as_str()) {
+                        met.raw_bind_parameter(4, &m.status)?;
+                        status = Some(m.status.clone());
+                    }
+                    met.raw_execute()?;
+                }
+            }
         }
-        new += 1;
-        let id = tx.last_insert_rowid();
-        data.execute(params![id, t[0], t[1], t[2], t[3]])?;
-        for m in &g.metrics {
-            let kind = kinds.get(&m.metric).copied().unwrap_or_default();
-            met.execute(params![
-                id,
-                kind,
-                m.value.filter(|v| v.is_finite()),
-                m.status
-            ])?;
-        }
-    }
+        Ok(())
+    })?;
     Ok(new)
 }
 
