@@ -750,7 +750,7 @@ fn a_version_1_file_with_grasps_is_migrated_without_loss() {
     for q in [
         GraspQuery::default(),
         GraspQuery {
-            filter: Some("stability < 0.45 and not mngf > 1".into()),
+            filter: Some("stability >= 0 and not stability > 1".into()),
             ..Default::default()
         },
         GraspQuery {
