@@ -125,42 +125,102 @@ impl Table {
 
     /// Render as an aligned text table; reals with 6 significant digits.
     pub fn to_text(&self) -> String {
-        use std::fmt::Write;
-        // Every cell is formatted once into one buffer (no allocation per cell), then padded.
+        use rayon::prelude::*;
+        // Every cell is formatted once into a buffer per block of rows (no allocation per
+        // cell), the blocks in parallel; then the lines are padded, again per block.
         let ncol = self.columns.len();
-        let mut buf = String::with_capacity(12 * ncol * (self.rows.len() + 1));
-        let mut ends: Vec<usize> = Vec::with_capacity(ncol * (self.rows.len() + 1));
-        for c in &self.columns {
-            buf.push_str(c);
-            ends.push(buf.len());
-        }
-        for r in &self.rows {
-            for i in 0..ncol {
-                match r.get(i).unwrap_or(&Cell::Null) {
-                    Cell::Null => buf.push('-'),
-                    Cell::Real(v) => {
-                        let _ = write!(buf, "{v:.6}");
-                    }
-                    Cell::Int(v) => {
-                        let _ = write!(buf, "{v}");
-                    }
-                    Cell::Text(t) => buf.push_str(t),
-                }
-                ends.push(buf.len());
+        let header = Cells::of(self.columns.iter().map(|c| c.as_str()), ncol);
+        let blocks: Vec<Cells> = self
+            .rows
+            .par_chunks(TEXT_BLOCK)
+            .map(|rows| Cells::format(rows, ncol))
+            .collect();
+        let mut w = header.widths(ncol);
+        for b in &blocks {
+            for (x, y) in w.iter_mut().zip(b.widths(ncol)) {
+                *x = (*x).max(y);
             }
         }
-        let cell = |k: usize| &buf[if k == 0 { 0 } else { ends[k - 1] }..ends[k]];
-        let mut w = vec![0; ncol];
-        for k in 0..ends.len() {
-            let i = k % ncol;
-            w[i] = w[i].max(cell(k).chars().count());
+        let mut out = header.lines(&w);
+        let lines: Vec<String> = blocks.par_iter().map(|b| b.lines(&w)).collect();
+        out.reserve(lines.iter().map(String::len).sum());
+        for l in &lines {
+            out.push_str(l);
         }
-        let mut out =
-            String::with_capacity((w.iter().sum::<usize>() + 2 * ncol) * (self.rows.len() + 1));
-        for line in 0..=self.rows.len() {
+        out
+    }
+}
+
+/// Rows of a text table per [`Table::to_text`] block.
+const TEXT_BLOCK: usize = 4096;
+
+/// Formatted cells of some rows: one buffer and each cell's end in it.
+struct Cells {
+    buf: String,
+    ends: Vec<usize>,
+}
+
+impl Cells {
+    fn of<'a>(cells: impl Iterator<Item = &'a str>, ncol: usize) -> Cells {
+        let mut c = Cells {
+            buf: String::new(),
+            ends: Vec::with_capacity(ncol),
+        };
+        for s in cells {
+            c.buf.push_str(s);
+            c.ends.push(c.buf.len());
+        }
+        c
+    }
+
+    /// Reals with 6 decimals, NULL as `-`.
+    fn format(rows: &[Vec<Cell>], ncol: usize) -> Cells {
+        use std::fmt::Write;
+        let mut c = Cells {
+            buf: String::with_capacity(12 * ncol * rows.len()),
+            ends: Vec::with_capacity(ncol * rows.len()),
+        };
+        for r in rows {
+            for i in 0..ncol {
+                match r.get(i).unwrap_or(&Cell::Null) {
+                    Cell::Null => c.buf.push('-'),
+                    Cell::Real(v) => {
+                        let _ = write!(c.buf, "{v:.6}");
+                    }
+                    Cell::Int(v) => {
+                        let _ = write!(c.buf, "{v}");
+                    }
+                    Cell::Text(t) => c.buf.push_str(t),
+                }
+                c.ends.push(c.buf.len());
+            }
+        }
+        c
+    }
+
+    fn cell(&self, k: usize) -> &str {
+        &self.buf[if k == 0 { 0 } else { self.ends[k - 1] }..self.ends[k]]
+    }
+
+    /// The widest cell of each column, in characters.
+    fn widths(&self, ncol: usize) -> Vec<usize> {
+        let mut w = vec![0; ncol];
+        for k in 0..self.ends.len() {
+            let i = k % ncol;
+            w[i] = w[i].max(self.cell(k).chars().count());
+        }
+        w
+    }
+
+    /// The rows as lines, right-aligned to `w`, two spaces apart, without trailing blanks.
+    fn lines(&self, w: &[usize]) -> String {
+        let ncol = w.len();
+        let rows = if ncol == 0 { 0 } else { self.ends.len() / ncol };
+        let mut out = String::with_capacity((w.iter().sum::<usize>() + 2 * ncol + 1) * rows);
+        for line in 0..rows {
             let start = out.len();
             for (i, width) in w.iter().enumerate() {
-                let c = cell(line * ncol + i);
+                let c = self.cell(line * ncol + i);
                 if i > 0 {
                     out.push_str("  ");
                 }
@@ -963,4 +1023,42 @@ fn difference(a: &[i64], b: &[i64]) -> Vec<i64> {
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn text_tables_align_every_block_to_the_widest_cell() {
+        let t = Table {
+            columns: vec!["id".into(), "name".into(), "value".into()],
+            rows: vec![
+                vec![Cell::Int(1), Cell::Text("a".into()), Cell::Real(0.5)],
+                vec![Cell::Int(22), Cell::Null, Cell::Real(-1.25)],
+            ],
+        };
+        assert_eq!(
+            t.to_text(),
+            "id  name      value\n 1     a   0.500000\n22     -  -1.250000\n"
+        );
+        // Rows over several blocks: a wide cell in the last block widens the first block's
+        // lines too, and every line keeps its row.
+        let n = 3 * TEXT_BLOCK + 7;
+        let mut rows: Vec<Vec<Cell>> = (0..n)
+            .map(|i| vec![Cell::Int(i as i64), Cell::Text("x".into())])
+            .collect();
+        rows[n - 1][1] = Cell::Text("wide-text".into());
+        let big = Table {
+            columns: vec!["i".into(), "t".into()],
+            rows,
+        };
+        let text = big.to_text();
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(lines.len(), n + 1);
+        let w = format!("{}", n - 1).len();
+        assert_eq!(lines[1], format!("{:>w$}  {:>9}", 0, "x"));
+        assert_eq!(lines[n], format!("{:>w$}  wide-text", n - 1));
+        assert!(lines[1..].iter().all(|l| l.len() == w + 11));
+    }
 }
