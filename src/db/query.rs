@@ -215,7 +215,7 @@ impl Cells {
     /// The rows as lines, right-aligned to `w`, two spaces apart, without trailing blanks.
     fn lines(&self, w: &[usize]) -> String {
         let ncol = w.len();
-        let rows = if ncol == 0 { 0 } else { self.ends.len() / ncol };
+        let rows = self.ends.len().checked_div(ncol).unwrap_or(0);
         let mut out = String::with_capacity((w.iter().sum::<usize>() + 2 * ncol + 1) * rows);
         for line in 0..rows {
             let start = out.len();
