@@ -625,15 +625,12 @@ fn an_empty_sqlite_file_is_migrated_to_the_current_schema() {
     std::fs::remove_dir_all(&d).unwrap();
 }
 
-#[test]
-fn storing_a_run_leaves_foreign_keys_enforced() {
+/// Begin a run of the human hand on a built-in object, recorded without a planner.
+fn begin_bare_run(db: &mut Database, object: &str, particles: usize) -> i64 {
     use graspswarm::db::{HandRecord, ObjectRecord, RunRecord};
-    let d = tmp("fk");
-    let f = d.join("g.db");
-    let mut db = Database::open(&f).unwrap();
     let hand = HandRecord::from_hand(&graspswarm::hand::human::human_hand(), None);
     let object =
-        ObjectRecord::from_object(&graspswarm::object::Object::builtin("cube").unwrap(), 1.0)
+        ObjectRecord::from_object(&graspswarm::object::Object::builtin(object).unwrap(), 1.0)
             .unwrap();
     let run = RunRecord {
         version: "test".into(),
@@ -641,12 +638,20 @@ fn storing_a_run_leaves_foreign_keys_enforced() {
         config: "{}".into(),
         seed: 1,
         algorithm: "none".into(),
-        particles: 0,
+        particles,
         iterations: 0,
         objectives: vec!["stability".into()],
         reference: None,
     };
-    let id = db.begin_run(&run, &hand, &object).unwrap();
+    db.begin_run(&run, &hand, &object).unwrap()
+}
+
+#[test]
+fn storing_a_run_leaves_foreign_keys_enforced() {
+    let d = tmp("fk");
+    let f = d.join("g.db");
+    let mut db = Database::open(&f).unwrap();
+    let id = begin_bare_run(&mut db, "cube", 0);
     db.finish_run(id, &[], 0, 0.0).unwrap();
     let on: i64 = db
         .connection()
@@ -796,15 +801,10 @@ fn a_large_selection_reads_the_same_as_the_grasp_view() {
     // Over 4,096 grasps the metric columns are read on two connections: every cell must
     // still equal what the `grasp_view` view shows, NULLs (metrics a grasp lacks, or
     // undefined values) included.
-    use graspswarm::db::WristRecord;
-    use graspswarm::db::{GraspRecord, HandRecord, MetricRecord, ObjectRecord, RunRecord};
+    use graspswarm::db::{GraspRecord, MetricRecord, WristRecord};
     let d = tmp("large");
     let f = d.join("g.db");
     let mut db = Database::open(&f).unwrap();
-    let hand = HandRecord::from_hand(&graspswarm::hand::human::human_hand(), None);
-    let object =
-        ObjectRecord::from_object(&graspswarm::object::Object::builtin("sphere").unwrap(), 1.0)
-            .unwrap();
     let names = graspswarm::quality::metric_names();
     let grasps: Vec<GraspRecord> = (0..6000)
         .map(|i| {
@@ -842,23 +842,7 @@ fn a_large_selection_reads_the_same_as_the_grasp_view() {
             }
         })
         .collect();
-    let run = db
-        .begin_run(
-            &RunRecord {
-                version: "test".into(),
-                command: "test".into(),
-                config: "{}".into(),
-                seed: 1,
-                algorithm: "none".into(),
-                particles: grasps.len(),
-                iterations: 0,
-                objectives: vec!["stability".into()],
-                reference: None,
-            },
-            &hand,
-            &object,
-        )
-        .unwrap();
+    let run = begin_bare_run(&mut db, "sphere", grasps.len());
     assert_eq!(db.finish_run(run, &grasps, 0, 0.0).unwrap().new, 6000);
     let table = db
         .grasps(&GraspQuery {
