@@ -97,6 +97,64 @@ fn same_front_for_any_thread_count() {
     assert_eq!(a.archive, b.archive);
 }
 
+/// The grasp problem without its notes: regeneration finds the penetrating fingers again.
+struct WithoutNotes(GraspProblem);
+
+impl Problem for WithoutNotes {
+    type Workspace = <GraspProblem as Problem>::Workspace;
+    fn name(&self) -> &str {
+        self.0.name()
+    }
+    fn num_variables(&self) -> usize {
+        self.0.num_variables()
+    }
+    fn num_objectives(&self) -> usize {
+        self.0.num_objectives()
+    }
+    fn bounds(&self, i: usize) -> (f64, f64) {
+        self.0.bounds(i)
+    }
+    fn new_workspace(&self) -> Self::Workspace {
+        self.0.new_workspace()
+    }
+    fn evaluate(&self, x: &[f64], f: &mut [f64], ws: &mut Self::Workspace) -> f64 {
+        self.0.evaluate(x, f, ws)
+    }
+    fn regenerate(
+        &self,
+        x: &mut [f64],
+        ws: &mut Self::Workspace,
+        rng: &mut graspswarm::mopso::SwarmRng,
+    ) -> bool {
+        self.0.regenerate(x, ws, rng)
+    }
+}
+
+#[test]
+fn regeneration_from_the_evaluations_notes_changes_nothing() {
+    // The paper's PSO regenerates colliding fingers from what each evaluation noted; with the
+    // notes ignored it detects the collisions again: the runs must be identical.
+    for object in ["sphere", "cube"] {
+        let p = problem(object, ContactMode::Paper, &["stability"]);
+        let d = Driver::new(Termination::iterations(20));
+        let (_, a) = d.run(&Pso::default(), &p, 3, &mut []);
+        let q = WithoutNotes(problem(object, ContactMode::Paper, &["stability"]));
+        let (_, b) = d.run(&Pso::default(), &q, 3, &mut []);
+        let evals = a.progress.evaluations;
+        assert!(evals > 21 * 100, "{object}: regeneration ran ({evals})");
+        assert_eq!(evals, b.progress.evaluations, "{object}");
+        assert_eq!(a.archive.len(), b.archive.len());
+        for (x, y) in a.archive.iter().zip(&b.archive) {
+            assert_eq!(x.x, y.x, "{object}");
+            assert_eq!(x.f, y.f, "{object}");
+        }
+        let best = |r: &graspswarm::mopso::RunResult| -> Vec<Vec<f64>> {
+            r.history.iter().map(|h| h.best.clone()).collect()
+        };
+        assert_eq!(best(&a), best(&b), "{object}");
+    }
+}
+
 #[test]
 fn paper_mode_pso_finds_fingertip_contacts() {
     let p = problem("sphere", ContactMode::Paper, &["stability"]);

@@ -406,6 +406,9 @@ impl Problem for GraspProblem {
         }
     }
     fn evaluate(&self, x: &[Real], f: &mut [Real], ws: &mut Workspace) -> Real {
+        self.evaluate_noted(x, f, ws).0
+    }
+    fn evaluate_noted(&self, x: &[Real], f: &mut [Real], ws: &mut Workspace) -> (Real, u64) {
         let n = self.hand.dof_count();
         ws.dofs.copy_from_slice(&x[..n]);
         self.hand.clamp_dofs(&mut ws.dofs);
@@ -419,11 +422,18 @@ impl Problem for GraspProblem {
             ContactMode::Close => {
                 if !self.close_fingers(&wrist, ws) {
                     f.iter_mut().for_each(|v| *v = 1e3);
-                    return 1.0;
+                    return (1.0, 0);
                 }
             }
         }
         detect_contacts_into(&self.hand, &ws.frames, &self.object, &copts, &mut ws.report);
+        // What `regenerate` would find for `x`: valid only when the evaluation used `x`
+        // unclamped (regeneration poses the hand from `x` as it is).
+        let note = if self.settings.contacts == ContactMode::Paper && ws.dofs[..] == x[..n] {
+            penetration_note(&ws.report)
+        } else {
+            0
+        };
         let r = &ws.report;
         let mut violation = r.penetrations.iter().map(|h| -h.gap).sum::<Real>();
         violation += 1e-3 * r.link_contacts.len() as Real;
@@ -469,7 +479,7 @@ impl Problem for GraspProblem {
                 }
             }
         }
-        violation
+        (violation, note)
     }
     fn regenerate(&self, x: &mut [Real], ws: &mut Workspace, rng: &mut SwarmRng) -> bool {
         if self.settings.contacts != ContactMode::Paper {
@@ -485,16 +495,76 @@ impl Problem for GraspProblem {
         detect_contacts_into(&self.hand, &ws.frames, &self.object, &copts, &mut ws.report);
         let mut changed = false;
         for hit in &ws.report.penetrations {
-            let finger = match hit.link {
-                crate::contact::LinkId::Fingertip { finger }
-                | crate::contact::LinkId::Link { finger, .. } => finger,
-                crate::contact::LinkId::Palm => continue,
-            };
-            for (i, d) in self.hand.dofs().iter().enumerate() {
-                if d.finger == finger {
-                    x[i] = d.min + (d.max - d.min) * rng.random::<Real>();
-                    changed = true;
-                }
+            if let Some(finger) = hit_finger(hit) {
+                changed |= self.redraw_finger(finger, x, rng);
+            }
+        }
+        changed
+    }
+    fn regenerate_noted(
+        &self,
+        x: &mut [Real],
+        note: u64,
+        ws: &mut Workspace,
+        rng: &mut SwarmRng,
+    ) -> bool {
+        if self.settings.contacts != ContactMode::Paper || note & NOTE_VALID == 0 {
+            return self.regenerate(x, ws, rng);
+        }
+        // The fingers of the penetrating links, in the order the evaluation found them.
+        let mut changed = false;
+        for k in 0..NOTE_SLOTS {
+            let slot = (note >> (4 * k)) & 0xF;
+            if slot == 0 {
+                break;
+            }
+            changed |= self.redraw_finger(slot as usize - 1, x, rng);
+        }
+        changed
+    }
+}
+
+/// Set in a note of [`GraspProblem::evaluate_noted`] that lists the penetrating links.
+const NOTE_VALID: u64 = 1 << 63;
+/// Links a note can list: 4 bits each (finger + 1; 0 ends the list).
+const NOTE_SLOTS: usize = 15;
+
+/// The finger of a penetrating link (none for the palm).
+fn hit_finger(hit: &crate::contact::LinkHit) -> Option<usize> {
+    match hit.link {
+        crate::contact::LinkId::Fingertip { finger }
+        | crate::contact::LinkId::Link { finger, .. } => Some(finger),
+        crate::contact::LinkId::Palm => None,
+    }
+}
+
+/// The fingers of the penetrating links in report order, as a note for
+/// [`GraspProblem::regenerate_noted`]; 0 (no note) when they do not fit.
+fn penetration_note(report: &ContactReport) -> u64 {
+    let mut note = NOTE_VALID;
+    let mut k = 0;
+    for hit in &report.penetrations {
+        let Some(finger) = hit_finger(hit) else {
+            continue;
+        };
+        if k == NOTE_SLOTS || finger >= 15 {
+            return 0;
+        }
+        note |= (finger as u64 + 1) << (4 * k);
+        k += 1;
+    }
+    note
+}
+
+impl GraspProblem {
+    /// Redraw every driven variable of `finger` uniformly within its range (the paper's
+    /// Step 1 for a finger that collides); true when it has any.
+    fn redraw_finger(&self, finger: usize, x: &mut [Real], rng: &mut SwarmRng) -> bool {
+        let mut changed = false;
+        for (i, d) in self.hand.dofs().iter().enumerate() {
+            if d.finger == finger {
+                x[i] = d.min + (d.max - d.min) * rng.random::<Real>();
+                changed = true;
             }
         }
         changed

@@ -53,6 +53,24 @@ pub trait Problem: Sync {
     ) -> bool {
         false
     }
+    /// [`Problem::evaluate`], also returning a note about `x` for
+    /// [`Problem::regenerate_noted`] (opaque to the engine; 0 means none), so that what the
+    /// evaluation found need not be computed again. The default notes nothing.
+    fn evaluate_noted(&self, x: &[Real], f: &mut [Real], ws: &mut Self::Workspace) -> (Real, u64) {
+        (self.evaluate(x, f, ws), 0)
+    }
+    /// [`Problem::regenerate`] given the note [`Problem::evaluate_noted`] returned for `x`. It
+    /// must change `x` and draw from `rng` exactly as `regenerate` would, so results do not
+    /// depend on whether a note was used. The default ignores the note.
+    fn regenerate_noted(
+        &self,
+        x: &mut [Real],
+        _note: u64,
+        ws: &mut Self::Workspace,
+        rng: &mut super::SwarmRng,
+    ) -> bool {
+        self.regenerate(x, ws, rng)
+    }
 }
 
 /// Evaluate a batch of decision vectors (row-major, `n` per row) into objectives (`m` per
@@ -65,30 +83,39 @@ pub fn evaluate_batch<P: Problem>(
     cv: &mut [Real],
     threads: usize,
 ) {
+    let mut notes = vec![0; cv.len()];
+    evaluate_batch_noted(problem, x, f, cv, &mut notes, threads);
+}
+
+/// [`evaluate_batch`], also keeping each row's note ([`Problem::evaluate_noted`]).
+pub fn evaluate_batch_noted<P: Problem>(
+    problem: &P,
+    x: &[Real],
+    f: &mut [Real],
+    cv: &mut [Real],
+    notes: &mut [u64],
+    threads: usize,
+) {
     use rayon::prelude::*;
     let n = problem.num_variables();
     let m = problem.num_objectives();
     let rows = cv.len();
-    if threads <= 1 || rows < 2 {
+    let run = |x: &[Real], f: &mut [Real], cv: &mut [Real], notes: &mut [u64]| {
         let mut ws = problem.new_workspace();
-        for i in 0..rows {
-            cv[i] = problem.evaluate(&x[i * n..(i + 1) * n], &mut f[i * m..(i + 1) * m], &mut ws);
+        for (i, (c, note)) in cv.iter_mut().zip(notes.iter_mut()).enumerate() {
+            (*c, *note) =
+                problem.evaluate_noted(&x[i * n..(i + 1) * n], &mut f[i * m..(i + 1) * m], &mut ws);
         }
+    };
+    if threads <= 1 || rows < 2 {
+        run(x, f, cv, notes);
         return;
     }
     // One workspace per chunk, a chunk per thread (and a few more for balance).
     let chunk = rows.div_ceil(threads * 4).max(1);
     f.par_chunks_mut(chunk * m)
         .zip(cv.par_chunks_mut(chunk))
+        .zip(notes.par_chunks_mut(chunk))
         .zip(x.par_chunks(chunk * n))
-        .for_each(|((fc, cc), xc)| {
-            let mut ws = problem.new_workspace();
-            for (i, c) in cc.iter_mut().enumerate() {
-                *c = problem.evaluate(
-                    &xc[i * n..(i + 1) * n],
-                    &mut fc[i * m..(i + 1) * m],
-                    &mut ws,
-                );
-            }
-        });
+        .for_each(|(((fc, cc), nc), xc)| run(xc, fc, cc, nc));
 }

@@ -110,8 +110,15 @@ impl Pso {
         let mut ws = problem.new_workspace();
         for _ in 0..self.params.regenerate_attempts {
             for i in 0..s.size {
-                if s.cv[i] > 0.0 && problem.regenerate(&mut s.x[i * n..(i + 1) * n], &mut ws, rng) {
-                    s.cv[i] = problem.evaluate(
+                if s.cv[i] > 0.0
+                    && problem.regenerate_noted(
+                        &mut s.x[i * n..(i + 1) * n],
+                        s.notes[i],
+                        &mut ws,
+                        rng,
+                    )
+                {
+                    (s.cv[i], s.notes[i]) = problem.evaluate_noted(
                         &s.x[i * n..(i + 1) * n],
                         &mut s.f[i * m..(i + 1) * m],
                         &mut ws,
