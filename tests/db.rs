@@ -669,6 +669,26 @@ fn storing_a_run_leaves_foreign_keys_enforced() {
     std::fs::remove_dir_all(&d).unwrap();
 }
 
+/// The `grasp_view` view in grasp order: its column names, and each row's cells as
+/// rusqlite prints them.
+fn grasp_view(db: &Database) -> (Vec<String>, Vec<Vec<String>>) {
+    let mut st = db
+        .connection()
+        .prepare("SELECT * FROM grasp_view ORDER BY grasp_id")
+        .unwrap();
+    let cols: Vec<String> = st.column_names().iter().map(|s| s.to_string()).collect();
+    let rows = st
+        .query_map([], |r| {
+            Ok((0..cols.len())
+                .map(|i| format!("{:?}", r.get_ref(i).unwrap()))
+                .collect())
+        })
+        .unwrap()
+        .map(|r| r.unwrap())
+        .collect();
+    (cols, rows)
+}
+
 #[test]
 fn a_version_1_file_with_grasps_is_migrated_without_loss() {
     // Build a version-1 file holding the rows of a fresh run, then open it: the migration to
@@ -774,23 +794,7 @@ fn a_version_1_file_with_grasps_is_migrated_without_loss() {
             serde_json::to_string(&b).unwrap()
         );
     }
-    let view = |db: &Database| -> Vec<String> {
-        let mut st = db
-            .connection()
-            .prepare("SELECT * FROM grasp_view ORDER BY grasp_id")
-            .unwrap();
-        let n = st.column_count();
-        st.query_map([], |r| {
-            Ok((0..n)
-                .map(|i| format!("{:?}", r.get_ref(i).unwrap()))
-                .collect::<Vec<_>>()
-                .join(","))
-        })
-        .unwrap()
-        .map(|r| r.unwrap())
-        .collect()
-    };
-    assert_eq!(view(&migrated), view(&reference));
+    assert_eq!(grasp_view(&migrated), grasp_view(&reference));
     drop(migrated);
     drop(reference);
     std::fs::remove_dir_all(&d).unwrap();
@@ -853,20 +857,7 @@ fn a_large_selection_reads_the_same_as_the_grasp_view() {
     let all = db.grasps(&GraspQuery::default()).unwrap();
     assert_eq!(all.rows.len(), 6000);
     assert!(table.rows.len() > 4096, "{}", table.rows.len());
-    let mut st = db
-        .connection()
-        .prepare("SELECT * FROM grasp_view ORDER BY grasp_id")
-        .unwrap();
-    let view_cols: Vec<String> = st.column_names().iter().map(|s| s.to_string()).collect();
-    let view: Vec<Vec<String>> = st
-        .query_map([], |r| {
-            Ok((0..view_cols.len())
-                .map(|i| format!("{:?}", r.get_ref(i).unwrap()))
-                .collect())
-        })
-        .unwrap()
-        .map(|r| r.unwrap())
-        .collect();
+    let (view_cols, view) = grasp_view(&db);
     let show = |c: &graspswarm::db::Cell| match c {
         graspswarm::db::Cell::Null => "Null".to_string(),
         graspswarm::db::Cell::Int(i) => format!("Integer({i})"),
