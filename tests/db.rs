@@ -832,22 +832,54 @@ fn a_large_selection_reads_the_same_as_the_grasp_view() {
                 violation: 0.0,
                 objectives: vec![x],
                 pareto_rank: i % 4,
-                // Every seventh grasp lacks a metric; every fifth value is undefined.
-                metrics: names
-                    .iter()
-                    .enumerate()
-                    .filter(|(k, _)| (i + k) % 7 != 0)
-                    .map(|(k, n)| MetricRecord {
-                        metric: n.to_string(),
-                        value: ((i + k) % 5 != 0).then_some(x + k as f64 / 10.0),
-                        status: if (i + k) % 5 != 0 { "ok" } else { "infeasible" }.into(),
-                    })
-                    .collect(),
+                // Every seventh grasp lacks a metric; every fifth value is undefined; every
+                // eleventh lists its metrics in reverse order.
+                metrics: {
+                    let mut m: Vec<MetricRecord> = names
+                        .iter()
+                        .enumerate()
+                        .filter(|(k, _)| (i + k) % 7 != 0)
+                        .map(|(k, n)| MetricRecord {
+                            metric: n.to_string(),
+                            value: ((i + k) % 5 != 0).then_some(x + k as f64 / 10.0),
+                            status: if (i + k) % 5 != 0 { "ok" } else { "infeasible" }.into(),
+                        })
+                        .collect();
+                    if i % 11 == 0 {
+                        m.reverse();
+                    }
+                    m
+                },
             }
         })
         .collect();
     let run = begin_bare_run(&mut db, "sphere", grasps.len());
     assert_eq!(db.finish_run(run, &grasps, 0, 0.0).unwrap().new, 6000);
+    // The metrics table holds exactly the rows given, grasp by grasp.
+    let mut stored: Vec<(i64, String, Option<f64>, String)> = db
+        .connection()
+        .prepare(
+            "SELECT m.grasp_id, k.name, m.value, m.status FROM metrics m
+             JOIN metric_kinds k ON k.id = m.metric_id ORDER BY m.grasp_id, k.name",
+        )
+        .unwrap()
+        .query_map([], |r| Ok((r.get(0)?, r.get(1)?, r.get(2)?, r.get(3)?)))
+        .unwrap()
+        .collect::<Result<_, _>>()
+        .unwrap();
+    let mut given: Vec<(i64, String, Option<f64>, String)> = grasps
+        .iter()
+        .enumerate()
+        .flat_map(|(i, g)| {
+            g.metrics
+                .iter()
+                .map(move |m| (i as i64 + 1, m.metric.clone(), m.value, m.status.clone()))
+        })
+        .collect();
+    stored.sort_by(|a, b| (a.0, &a.1).cmp(&(b.0, &b.1)));
+    given.sort_by(|a, b| (a.0, &a.1).cmp(&(b.0, &b.1)));
+    assert_eq!(stored.len(), given.len());
+    assert_eq!(stored, given);
     let table = db
         .grasps(&GraspQuery {
             filter: Some("mngf >= 0".into()),

@@ -31,6 +31,7 @@
 //! std::fs::remove_dir_all(&dir).unwrap();
 //! ```
 
+mod bulk;
 pub mod filter;
 pub mod query;
 pub mod record;
@@ -240,6 +241,7 @@ impl Database {
         if !mode.eq_ignore_ascii_case("wal") {
             return Err(self.err(format!("cannot use WAL mode (got {mode})")));
         }
+        bulk::register(&self.conn).map_err(|e| self.err(e))?;
         Ok(())
     }
 

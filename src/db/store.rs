@@ -1,5 +1,6 @@
 //! Writing: hands, objects, runs, history, grasps and their metrics.
 
+use super::bulk::{self, MetricRow, MetricRows};
 use super::record::{GraspRecord, HandRecord, HistoryRow, ObjectRecord, RunRecord};
 use super::{schema, Database};
 use crate::error::Result;
@@ -176,24 +177,27 @@ pub(crate) fn insert_grasps(
     let mut data = tx.prepare_cached(
         "INSERT INTO grasp_data(grasp_id, dofs, wrist, contacts, objectives) VALUES (?1, ?2, ?3, ?4, ?5)",
     )?;
-    let mut met = tx.prepare_cached(
-        "INSERT INTO metrics(grasp_id, metric_id, value, status) VALUES (?1, ?2, ?3, ?4)",
-    )?;
-    // A second thread serialises the JSON columns (and near-duplicate keys) chunk by chunk
-    // while this one inserts: the text of later grasps is ready by the time SQLite needs it.
+    // The metric rows of the stored grasps, one bucket per kind, each in grasp-id order:
+    // stored kind by kind in ascending kind order, they follow the `(metric_id, grasp_id)`
+    // key of the table, and go in with one statement (see [`bulk`]).
     let first: Vec<(&str, i64)> = grasps.first().map_or(Vec::new(), |g| {
         g.metrics
             .iter()
             .map(|m| {
-                (
-                    m.metric.as_str(),
-                    kinds.get(&m.metric).copied().unwrap_or_default(),
-                )
+                let kind = kinds.get(&m.metric).copied().unwrap_or_default();
+                (m.metric.as_str(), kind)
             })
             .collect()
     });
-    let mut status: Option<String> = None;
+    let mut buckets: Vec<(i64, Vec<MetricRow>)> = first
+        .iter()
+        .map(|(_, k)| (*k, Vec::with_capacity(grasps.len())))
+        .collect();
+    let mut rows = MetricRows::default();
+    let mut last_status: Option<(&str, u32)> = None;
     let mut new = 0;
+    // A second thread serialises the JSON columns (and near-duplicate keys) chunk by chunk
+    // while this one inserts: the text of later grasps is ready by the time SQLite needs it.
     std::thread::scope(|scope| -> rusqlite::Result<()> {
         let (send, receive) = std::sync::mpsc::sync_channel::<Vec<Encoded>>(4);
         scope.spawn(move || {
@@ -222,27 +226,46 @@ pub(crate) fn insert_grasps(
                 new += 1;
                 let id = tx.last_insert_rowid();
                 data.execute(params![id, e.text[0], e.text[1], e.text[2], e.text[3]])?;
-                // Bindings persist across executions: bind the grasp once, the status only
-                // when it changes, and look a kind up only when its name is not the one in
-                // the same position of the first grasp.
-                met.raw_bind_parameter(1, id)?;
                 for (j, m) in g.metrics.iter().enumerate() {
+                    // The kind (and bucket) in the same position of the first grasp when the
+                    // name matches; a lookup otherwise.
                     let kind = match first.get(j) {
                         Some((name, kind)) if *name == m.metric => *kind,
                         _ => kinds.get(&m.metric).copied().unwrap_or_default(),
                     };
-                    met.raw_bind_parameter(2, kind)?;
-                    met.raw_bind_parameter(3, m.value.filter(|v| v.is_finite()))?;
-                    if status.as_deref() != Some(m.status.as_str()) {
-                        met.raw_bind_parameter(4, &m.status)?;
-                        status = Some(m.status.clone());
-                    }
-                    met.raw_execute()?;
+                    let b = match buckets.get(j) {
+                        Some((k, _)) if *k == kind => j,
+                        _ => match buckets.iter().position(|(k, _)| *k == kind) {
+                            Some(b) => b,
+                            None => {
+                                buckets.push((kind, Vec::new()));
+                                buckets.len() - 1
+                            }
+                        },
+                    };
+                    let status = match last_status {
+                        Some((text, i)) if text == m.status => i,
+                        _ => {
+                            let i = rows.status(&m.status);
+                            last_status = Some((&m.status, i));
+                            i
+                        }
+                    };
+                    buckets[b]
+                        .1
+                        .push((id, kind, m.value.filter(|v| v.is_finite()), status));
                 }
             }
         }
         Ok(())
     })?;
+    buckets.sort_by_key(|(k, _)| *k);
+    rows.rows = Vec::with_capacity(buckets.iter().map(|(_, b)| b.len()).sum());
+    for (_, bucket) in &buckets {
+        rows.rows.extend_from_slice(bucket);
+    }
+    drop(buckets);
+    bulk::insert_metric_rows(tx, rows)?;
     Ok(new)
 }
 
