@@ -33,15 +33,29 @@ use serde::{Deserialize, Serialize};
 
 /// Insert into an unbounded non-dominated list; true when accepted. Duplicates are exact
 /// copies (the same objective vector and violation), so exact comparison is intended.
-#[allow(clippy::float_cmp)]
 fn insert_nondominated(members: &mut Vec<Solution>, x: &[Real], f: &[Real], cv: Real) -> bool {
+    insert_nondominated_with(members, x, f, cv, |m, i| {
+        m.swap_remove(i);
+    })
+}
+
+/// [`insert_nondominated`] where `swap_remove(members, i)` removes member `i` (moving the
+/// last member into its place), so a caller can keep its own bookkeeping in step.
+#[allow(clippy::float_cmp)]
+fn insert_nondominated_with(
+    members: &mut Vec<Solution>,
+    x: &[Real],
+    f: &[Real],
+    cv: Real,
+    mut swap_remove: impl FnMut(&mut Vec<Solution>, usize),
+) -> bool {
     let mut i = 0;
     while i < members.len() {
         let m = &members[i];
         match dominance(f, cv, &m.f, m.cv) {
             Dominance::Second => return false,
             Dominance::First => {
-                members.swap_remove(i);
+                swap_remove(members, i);
                 continue;
             }
             Dominance::Neither => {
@@ -91,15 +105,107 @@ pub fn crowding_distance(points: &[Solution], out: &mut Vec<Real>, order: &mut V
     }
 }
 
+/// The order [`crowding_distance`] sorts by: objective value, then member index.
+fn by_value_then_index(a: &(Real, usize), b: &(Real, usize)) -> std::cmp::Ordering {
+    a.0.total_cmp(&b.0).then(a.1.cmp(&b.1))
+}
+
+/// Per objective, every member as `(value, index)` in [`by_value_then_index`] order.
+fn sorted_orders(members: &[Solution]) -> Vec<Vec<(Real, usize)>> {
+    let m = members.first().map_or(0, |p| p.f.len());
+    (0..m)
+        .map(|k| {
+            let mut o: Vec<(Real, usize)> = members
+                .iter()
+                .enumerate()
+                .map(|(i, p)| (p.f[k], i))
+                .collect();
+            o.sort_unstable_by(by_value_then_index);
+            o
+        })
+        .collect()
+}
+
+/// Add member `i` to every order.
+fn order_insert(orders: &mut [Vec<(Real, usize)>], members: &[Solution], i: usize) {
+    for (k, o) in orders.iter_mut().enumerate() {
+        let key = (members[i].f[k], i);
+        let at = o
+            .binary_search_by(|e| by_value_then_index(e, &key))
+            .unwrap_or_else(|at| at);
+        o.insert(at, key);
+    }
+}
+
+/// Take member `i` out of every order.
+fn order_remove(orders: &mut [Vec<(Real, usize)>], members: &[Solution], i: usize) {
+    for (k, o) in orders.iter_mut().enumerate() {
+        let key = (members[i].f[k], i);
+        if let Ok(at) = o.binary_search_by(|e| by_value_then_index(e, &key)) {
+            o.remove(at);
+        }
+    }
+}
+
+/// `members.swap_remove(i)` with the orders kept in step (the last member takes index `i`).
+fn swap_remove_ordered(orders: &mut [Vec<(Real, usize)>], members: &mut Vec<Solution>, i: usize) {
+    let last = members.len() - 1;
+    order_remove(orders, members, i);
+    if i != last {
+        order_remove(orders, members, last);
+    }
+    members.swap_remove(i);
+    if i != last {
+        order_insert(orders, members, i);
+    }
+}
+
+/// [`crowding_distance`] from orders already sorted: the same values, no sort.
+fn crowding_from_orders(orders: &[Vec<(Real, usize)>], n: usize, out: &mut Vec<Real>) {
+    out.clear();
+    out.resize(n, 0.0);
+    if n < 3 {
+        out.iter_mut().for_each(|d| *d = Real::INFINITY);
+        return;
+    }
+    for order in orders {
+        let (lo, hi) = (order[0].0, order[n - 1].0);
+        out[order[0].1] = Real::INFINITY;
+        out[order[n - 1].1] = Real::INFINITY;
+        let range = hi - lo;
+        if range <= 0.0 {
+            continue;
+        }
+        for w in 1..n - 1 {
+            out[order[w].1] += (order[w + 1].0 - order[w - 1].0) / range;
+        }
+    }
+}
+
 /// A bounded archive pruned by crowding distance (jMetal's `CrowdingDistanceArchive`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+///
+/// It keeps, per objective, its members sorted by value (ties by index) and updates those
+/// orders as members come and go (a binary search and a shift each), so the crowding
+/// distances that every overflowing insertion needs cost one pass per objective instead of
+/// a sort: the same distances as [`crowding_distance`], and so the same archive.
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct CrowdingArchive {
     capacity: usize,
     members: Vec<Solution>,
     #[serde(skip)]
     distance: Vec<Real>,
+    /// Per objective, `(value, member index)` sorted; valid when `ordered`.
     #[serde(skip)]
-    order: Vec<(Real, usize)>,
+    orders: Vec<Vec<(Real, usize)>>,
+    #[serde(skip)]
+    ordered: bool,
+}
+
+/// Archives are equal when they hold the same members in the same order (and capacity).
+impl PartialEq for CrowdingArchive {
+    fn eq(&self, other: &Self) -> bool {
+        self.capacity == other.capacity && self.members == other.members
+    }
 }
 
 impl CrowdingArchive {
@@ -109,7 +215,8 @@ impl CrowdingArchive {
             capacity: capacity.max(1),
             members: Vec::new(),
             distance: Vec::new(),
-            order: Vec::new(),
+            orders: Vec::new(),
+            ordered: false,
         }
     }
     /// Insert; true when the solution was accepted (it may be pruned right away if it is the
@@ -117,11 +224,27 @@ impl CrowdingArchive {
     pub fn insert(&mut self, s: &Solution) -> bool {
         self.insert_parts(&s.x, &s.f, s.cv)
     }
+    /// Build the per-objective orders if they are not current (after deserialisation).
+    fn ensure_orders(&mut self) {
+        if !self.ordered || self.orders.len() != self.members.first().map_or(0, |p| p.f.len()) {
+            self.orders = sorted_orders(&self.members);
+            self.ordered = true;
+        }
+    }
     /// Insert from slices (no copy unless accepted).
     pub fn insert_parts(&mut self, x: &[Real], f: &[Real], cv: Real) -> bool {
-        if !insert_nondominated(&mut self.members, x, f, cv) {
+        self.ensure_orders();
+        if self.members.is_empty() {
+            self.orders = vec![Vec::new(); f.len()];
+        }
+        let orders = &mut self.orders;
+        if !insert_nondominated_with(&mut self.members, x, f, cv, |m, i| {
+            swap_remove_ordered(orders, m, i)
+        }) {
             return false;
         }
+        let last = self.members.len() - 1;
+        order_insert(&mut self.orders, &self.members, last);
         if self.members.len() > self.capacity {
             self.update_distances();
             let mut worst = 0;
@@ -130,15 +253,20 @@ impl CrowdingArchive {
                     worst = i;
                 }
             }
-            let last = self.members.len() - 1;
-            self.members.swap_remove(worst);
+            swap_remove_ordered(&mut self.orders, &mut self.members, worst);
             return worst != last;
         }
         true
     }
+    #[cfg(test)]
+    fn orders_for_test(&mut self) -> Vec<Vec<(Real, usize)>> {
+        self.ensure_orders();
+        self.orders.clone()
+    }
     /// Recompute crowding distances (call before [`CrowdingArchive::tournament`]).
     pub fn update_distances(&mut self) {
-        crowding_distance(&self.members, &mut self.distance, &mut self.order);
+        self.ensure_orders();
+        crowding_from_orders(&self.orders, self.members.len(), &mut self.distance);
     }
     /// Crowding distances as last computed.
     pub fn distances(&self) -> &[Real] {
@@ -471,6 +599,31 @@ mod tests {
     }
 
     proptest! {
+        #[test]
+        fn kept_orders_give_the_distances_of_a_fresh_sort(
+            pts in proptest::collection::vec((0u8..12, 0u8..12, 0u8..12, 0u8..4), 1..150),
+            cap in 2usize..12) {
+            // Three objectives on a coarse grid: many ties, dominated points, duplicates and
+            // infeasible ones, so every removal path runs.
+            let mut c = CrowdingArchive::new(cap);
+            for (k, (a, b, d, v)) in pts.iter().enumerate() {
+                let s = sol(
+                    &[*a as f64, *b as f64, *d as f64],
+                    if *v == 0 { 0.5 } else { 0.0 },
+                );
+                c.insert(&s);
+                if k % 37 == 36 {
+                    // A saved and resumed archive rebuilds its orders.
+                    c = serde_json::from_str(&serde_json::to_string(&c).unwrap()).unwrap();
+                }
+                prop_assert_eq!(&c.orders_for_test(), &sorted_orders(c.members()));
+                c.update_distances();
+                let (mut fresh, mut scratch) = (vec![], vec![]);
+                crowding_distance(c.members(), &mut fresh, &mut scratch);
+                prop_assert_eq!(c.distances(), &fresh[..]);
+            }
+        }
+
         #[test]
         fn archives_never_hold_dominated_or_duplicate_points(
             pts in proptest::collection::vec((0u8..20, 0u8..20, 0u8..3), 1..120)) {
