@@ -161,21 +161,22 @@ fn near_duplicates_are_stored_once_and_runs_are_all_kept() {
 fn filters_agree_with_a_brute_force_evaluation() {
     let d = tmp("filter");
     let f = d.join("g.db");
+    // Two short runs whose archives hold enough feasible grasps to filter (17 between them).
     plan(
         &f,
-        &["--seed", "3", "--particles", "40", "--iterations", "10"],
+        &["--seed", "8", "--particles", "40", "--iterations", "10"],
     );
     plan(
         &f,
         &[
             "--seed",
-            "4",
+            "5",
             "--object",
             "barrel",
             "--particles",
             "40",
             "--iterations",
-            "10",
+            "25",
         ],
     );
     let db = Database::open_read_only(&f).unwrap();

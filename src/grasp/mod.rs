@@ -20,7 +20,9 @@
 //! **Constraints:** at least `min_contacts` fingertip contacts, no penetration, no contact but
 //! fingertips, and every objective defined. The violation is graded: the gaps of the fingertips
 //! nearest to touching, the depth of every penetration, 1 mm per other touching link, and
-//! 0.1 mm per undefined objective, so the swarm is led toward feasible grasps.
+//! 0.1 mm per undefined objective plus up to 0.1 mm more by how far the contacts are from
+//! resisting the task wrenches ([`crate::quality::hull_distance`]), so the swarm is led toward feasible
+//! grasps.
 
 use crate::contact::{
     detect_contacts_into, CloseOutcome, Closer, ClosingOptions, Contact, ContactOptions,
@@ -30,6 +32,7 @@ use crate::hand::{Hand, HandFrames};
 use crate::math::{Iso3, Real, Rot3, UnitVec3, Vec3};
 use crate::mopso::{Problem, SwarmRng};
 use crate::object::Object;
+use crate::quality::hull_distance::task_cone_distance;
 use crate::quality::{
     metric_by_name, Direction, GraspContext, MetricValue, QualityMetric, Status, TaskSet,
 };
@@ -122,6 +125,7 @@ pub struct Workspace {
     closer: Closer,
     dofs: Vec<Real>,
     outcomes: Vec<CloseOutcome>,
+    hull: Vec<([Real; 6], Real)>,
 }
 
 /// Everything about one evaluated decision vector.
@@ -403,6 +407,7 @@ impl Problem for GraspProblem {
             closer: Closer::new(&self.hand),
             dofs: vec![0.0; self.hand.dof_count()],
             outcomes: vec![CloseOutcome::Fixed; self.hand.fingers().len()],
+            hull: Vec::with_capacity(4 * self.hand.fingers().len() + 1),
         }
     }
     fn evaluate(&self, x: &[Real], f: &mut [Real], ws: &mut Workspace) -> Real {
@@ -458,6 +463,7 @@ impl Problem for GraspProblem {
             }
             violation += sum + 1e-4;
         }
+        let mut undefined = false;
         for (k, q) in self.metrics.iter().enumerate() {
             let v = if have >= 1 {
                 q.evaluate(&r.contacts, &self.ctx)
@@ -476,8 +482,16 @@ impl Problem for GraspProblem {
                 _ => {
                     f[k] = 1e3;
                     violation += 1e-4;
+                    undefined = true;
                 }
             }
+        }
+        if undefined && have >= 1 {
+            // Graded (0 to 1e-4 more) by how far the contacts are from resisting the task
+            // wrenches, so grasps that cannot resist them still show the way to some that
+            // can.
+            let d = task_cone_distance(&r.contacts, &self.ctx, &mut ws.hull);
+            violation += 1e-4 * d;
         }
         (violation, note)
     }

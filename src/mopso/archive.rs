@@ -31,40 +31,43 @@ use crate::math::Real;
 use rand::RngExt;
 use serde::{Deserialize, Serialize};
 
-/// Insert into an unbounded non-dominated list; true when accepted. Duplicates are exact
-/// copies (the same objective vector and violation), so exact comparison is intended.
-fn insert_nondominated(members: &mut Vec<Solution>, x: &[Real], f: &[Real], cv: Real) -> bool {
-    insert_nondominated_with(members, x, f, cv, |m, i| {
-        m.swap_remove(i);
-    })
-}
+/// Objective vectors closer than this in every component are the same point (jMetal's
+/// archive tolerance): an archive keeps one of them.
+pub const DUPLICATE_TOLERANCE: Real = 1e-10;
 
-/// [`insert_nondominated`] where `swap_remove(members, i)` removes member `i` (moving the
-/// last member into its place), so a caller can keep its own bookkeeping in step.
+/// Whether `f` (violation `cv`) may enter a list of mutually non-dominated `members`:
+/// `None` when a member dominates it or is a duplicate (the same violation, objectives equal
+/// within [`DUPLICATE_TOLERANCE`]); otherwise `Some(true)` when it dominates some members.
 #[allow(clippy::float_cmp)]
-fn insert_nondominated_with(
-    members: &mut Vec<Solution>,
-    x: &[Real],
-    f: &[Real],
-    cv: Real,
-    mut swap_remove: impl FnMut(&mut Vec<Solution>, usize),
-) -> bool {
-    let mut i = 0;
-    while i < members.len() {
-        let m = &members[i];
+fn admission(members: &[Solution], f: &[Real], cv: Real) -> Option<bool> {
+    let mut dominates_some = false;
+    for m in members {
         match dominance(f, cv, &m.f, m.cv) {
-            Dominance::Second => return false,
-            Dominance::First => {
-                swap_remove(members, i);
-                continue;
-            }
+            Dominance::Second => return None,
+            Dominance::First => dominates_some = true,
             Dominance::Neither => {
-                if m.cv == cv && m.f == f {
-                    return false;
+                if m.cv == cv
+                    && m.f
+                        .iter()
+                        .zip(f)
+                        .all(|(a, b)| (a - b).abs() <= DUPLICATE_TOLERANCE)
+                {
+                    return None;
                 }
             }
         }
-        i += 1;
+    }
+    Some(dominates_some)
+}
+
+/// Insert into an unbounded non-dominated list; true when accepted. Members keep their order
+/// (those the new one dominates are removed, it is appended), as in jMetal.
+fn insert_nondominated(members: &mut Vec<Solution>, x: &[Real], f: &[Real], cv: Real) -> bool {
+    let Some(dominates_some) = admission(members, f, cv) else {
+        return false;
+    };
+    if dominates_some {
+        members.retain(|m| dominance(f, cv, &m.f, m.cv) != Dominance::First);
     }
     // Only an accepted solution is copied.
     members.push(Solution {
@@ -75,92 +78,31 @@ fn insert_nondominated_with(
     true
 }
 
-/// Crowding distance of every point (Deb et al. 2002): for each objective, sort and add the
-/// normalised gap between the two neighbours; boundary points get infinity. Writes into `out`;
-/// `order` is scratch space.
-pub fn crowding_distance(points: &[Solution], out: &mut Vec<Real>, order: &mut Vec<(Real, usize)>) {
-    let n = points.len();
-    out.clear();
-    out.resize(n, 0.0);
-    if n < 3 {
-        out.iter_mut().for_each(|d| *d = Real::INFINITY);
-        return;
-    }
-    let m = points[0].f.len();
+/// Per objective, the points' indices in the order of jMetal's successive stable sorts: the
+/// first objective sorted stably from the points' order, each next one stably from the
+/// previous objective's order (so ties keep the previous order: it decides which of tied
+/// extreme points is a boundary).
+fn stable_orders(points: &[Solution]) -> Vec<Vec<(Real, usize)>> {
+    let m = points.first().map_or(0, |p| p.f.len());
+    let mut orders: Vec<Vec<(Real, usize)>> = Vec::with_capacity(m);
     for k in 0..m {
-        order.clear();
-        order.extend(points.iter().enumerate().map(|(i, p)| (p.f[k], i)));
-        // Ties broken by index, so the order (and the result) is deterministic.
-        order.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        let (lo, hi) = (order[0].0, order[n - 1].0);
-        out[order[0].1] = Real::INFINITY;
-        out[order[n - 1].1] = Real::INFINITY;
-        let range = hi - lo;
-        if range <= 0.0 {
-            continue;
-        }
-        for w in 1..n - 1 {
-            out[order[w].1] += (order[w + 1].0 - order[w - 1].0) / range;
-        }
-    }
-}
-
-/// The order [`crowding_distance`] sorts by: objective value, then member index.
-fn by_value_then_index(a: &(Real, usize), b: &(Real, usize)) -> std::cmp::Ordering {
-    a.0.total_cmp(&b.0).then(a.1.cmp(&b.1))
-}
-
-/// Per objective, every member as `(value, index)` in [`by_value_then_index`] order.
-fn sorted_orders(members: &[Solution]) -> Vec<Vec<(Real, usize)>> {
-    let m = members.first().map_or(0, |p| p.f.len());
-    (0..m)
-        .map(|k| {
-            let mut o: Vec<(Real, usize)> = members
+        let mut o: Vec<(Real, usize)> = match orders.last() {
+            None => points
                 .iter()
                 .enumerate()
                 .map(|(i, p)| (p.f[k], i))
-                .collect();
-            o.sort_unstable_by(by_value_then_index);
-            o
-        })
-        .collect()
+                .collect(),
+            Some(prev) => prev.iter().map(|&(_, i)| (points[i].f[k], i)).collect(),
+        };
+        o.sort_by(|a, b| a.0.total_cmp(&b.0));
+        orders.push(o);
+    }
+    orders
 }
 
-/// Add member `i` to every order.
-fn order_insert(orders: &mut [Vec<(Real, usize)>], members: &[Solution], i: usize) {
-    for (k, o) in orders.iter_mut().enumerate() {
-        let key = (members[i].f[k], i);
-        let at = o
-            .binary_search_by(|e| by_value_then_index(e, &key))
-            .unwrap_or_else(|at| at);
-        o.insert(at, key);
-    }
-}
-
-/// Take member `i` out of every order.
-fn order_remove(orders: &mut [Vec<(Real, usize)>], members: &[Solution], i: usize) {
-    for (k, o) in orders.iter_mut().enumerate() {
-        let key = (members[i].f[k], i);
-        if let Ok(at) = o.binary_search_by(|e| by_value_then_index(e, &key)) {
-            o.remove(at);
-        }
-    }
-}
-
-/// `members.swap_remove(i)` with the orders kept in step (the last member takes index `i`).
-fn swap_remove_ordered(orders: &mut [Vec<(Real, usize)>], members: &mut Vec<Solution>, i: usize) {
-    let last = members.len() - 1;
-    order_remove(orders, members, i);
-    if i != last {
-        order_remove(orders, members, last);
-    }
-    members.swap_remove(i);
-    if i != last {
-        order_insert(orders, members, i);
-    }
-}
-
-/// [`crowding_distance`] from orders already sorted: the same values, no sort.
+/// Crowding distances from [`stable_orders`]: for each objective, the normalised gap
+/// between a point's two neighbours, summed; each objective's first and last point get
+/// infinity; an objective with no range adds nothing.
 fn crowding_from_orders(orders: &[Vec<(Real, usize)>], n: usize, out: &mut Vec<Real>) {
     out.clear();
     out.resize(n, 0.0);
@@ -182,12 +124,75 @@ fn crowding_from_orders(orders: &[Vec<(Real, usize)>], n: usize, out: &mut Vec<R
     }
 }
 
+/// Crowding distance of every point (Deb et al. 2002), as jMetal computes it: for each
+/// objective, sort (stably, from the previous objective's order; see [`stable_orders`]) and
+/// add the normalised gap between the two neighbours; boundary points get infinity. Writes
+/// into `out`; `order` is scratch space kept for the signature.
+pub fn crowding_distance(points: &[Solution], out: &mut Vec<Real>, order: &mut Vec<(Real, usize)>) {
+    order.clear();
+    crowding_from_orders(&stable_orders(points), points.len(), out);
+}
+
+/// Append the last member (index `j`) to every order, where a fresh [`stable_orders`] would
+/// put it.
+fn order_push(orders: &mut [Vec<(Real, usize)>], members: &[Solution], rank: &mut Vec<usize>) {
+    let j = members.len() - 1;
+    for k in 0..orders.len() {
+        let v = members[j].f[k];
+        let o = &orders[k];
+        let lo = o.partition_point(|e| e.0.total_cmp(&v).is_lt());
+        let hi = lo + o[lo..].partition_point(|e| e.0.total_cmp(&v).is_le());
+        let at = if lo == hi || k == 0 {
+            // No tie, or the first objective, where ties keep the members' order and the new
+            // member is the last.
+            hi
+        } else {
+            // Ties keep the previous objective's order.
+            rank.clear();
+            rank.resize(members.len(), 0);
+            for (r, e) in orders[k - 1].iter().enumerate() {
+                rank[e.1] = r;
+            }
+            lo + o[lo..hi].iter().take_while(|e| rank[e.1] < rank[j]).count()
+        };
+        orders[k].insert(at, (v, j));
+    }
+}
+
+/// Remove the members flagged in `gone` (order kept), and them from every order.
+fn remove_ordered(
+    orders: &mut [Vec<(Real, usize)>],
+    members: &mut Vec<Solution>,
+    gone: &[bool],
+    shift: &mut Vec<usize>,
+) {
+    shift.clear();
+    let mut removed = 0;
+    for g in gone {
+        shift.push(removed);
+        removed += usize::from(*g);
+    }
+    for o in orders.iter_mut() {
+        o.retain(|e| !gone[e.1]);
+        for e in o.iter_mut() {
+            e.1 -= shift[e.1];
+        }
+    }
+    let mut i = 0;
+    members.retain(|_| {
+        i += 1;
+        !gone[i - 1]
+    });
+}
+
 /// A bounded archive pruned by crowding distance (jMetal's `CrowdingDistanceArchive`).
 ///
-/// It keeps, per objective, its members sorted by value (ties by index) and updates those
-/// orders as members come and go (a binary search and a shift each), so the crowding
+/// As jMetal: members keep their order (removals close the gap, newcomers are appended), the
+/// member to drop is the first with the smallest crowding distance, and crowding distances
+/// come from successive stable sorts ([`crowding_distance`]). The archive keeps those sorted
+/// orders and updates them as members come and go (a binary search and a shift each), so the
 /// distances that every overflowing insertion needs cost one pass per objective instead of
-/// a sort: the same distances as [`crowding_distance`], and so the same archive.
+/// sorts: the same distances, and so the same archive.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct CrowdingArchive {
     capacity: usize,
@@ -199,6 +204,11 @@ pub struct CrowdingArchive {
     orders: Vec<Vec<(Real, usize)>>,
     #[serde(skip)]
     ordered: bool,
+    /// Scratch space for the order updates.
+    #[serde(skip)]
+    scratch: Vec<usize>,
+    #[serde(skip)]
+    gone: Vec<bool>,
 }
 
 /// Archives are equal when they hold the same members in the same order (and capacity).
@@ -217,6 +227,8 @@ impl CrowdingArchive {
             distance: Vec::new(),
             orders: Vec::new(),
             ordered: false,
+            scratch: Vec::new(),
+            gone: Vec::new(),
         }
     }
     /// Insert; true when the solution was accepted (it may be pruned right away if it is the
@@ -227,24 +239,39 @@ impl CrowdingArchive {
     /// Build the per-objective orders if they are not current (after deserialisation).
     fn ensure_orders(&mut self) {
         if !self.ordered || self.orders.len() != self.members.first().map_or(0, |p| p.f.len()) {
-            self.orders = sorted_orders(&self.members);
+            self.orders = stable_orders(&self.members);
             self.ordered = true;
         }
     }
     /// Insert from slices (no copy unless accepted).
     pub fn insert_parts(&mut self, x: &[Real], f: &[Real], cv: Real) -> bool {
+        let Some(dominates_some) = admission(&self.members, f, cv) else {
+            return false;
+        };
         self.ensure_orders();
         if self.members.is_empty() {
             self.orders = vec![Vec::new(); f.len()];
         }
-        let orders = &mut self.orders;
-        if !insert_nondominated_with(&mut self.members, x, f, cv, |m, i| {
-            swap_remove_ordered(orders, m, i)
-        }) {
-            return false;
+        if dominates_some {
+            self.gone.clear();
+            self.gone.extend(
+                self.members
+                    .iter()
+                    .map(|m| dominance(f, cv, &m.f, m.cv) == Dominance::First),
+            );
+            remove_ordered(
+                &mut self.orders,
+                &mut self.members,
+                &self.gone,
+                &mut self.scratch,
+            );
         }
-        let last = self.members.len() - 1;
-        order_insert(&mut self.orders, &self.members, last);
+        self.members.push(Solution {
+            x: x.to_vec(),
+            f: f.to_vec(),
+            cv,
+        });
+        order_push(&mut self.orders, &self.members, &mut self.scratch);
         if self.members.len() > self.capacity {
             self.update_distances();
             let mut worst = 0;
@@ -253,7 +280,16 @@ impl CrowdingArchive {
                     worst = i;
                 }
             }
-            swap_remove_ordered(&mut self.orders, &mut self.members, worst);
+            let last = self.members.len() - 1;
+            self.gone.clear();
+            self.gone.resize(self.members.len(), false);
+            self.gone[worst] = true;
+            remove_ordered(
+                &mut self.orders,
+                &mut self.members,
+                &self.gone,
+                &mut self.scratch,
+            );
             return worst != last;
         }
         true
@@ -598,6 +634,62 @@ mod tests {
         assert!((d[1] - 1.0).abs() < 1e-15 && (d[2] - 1.5).abs() < 1e-15);
     }
 
+    #[test]
+    fn tied_objectives_keep_the_previous_sorts_order() {
+        // (0.3,0) (0.1,0) (0.2,1) (0,1). Sorted by f1: P3 P1 P2 P0, so P3 and P0 are its
+        // boundary and P1, P2 get 0.2/0.3 each. f2 ties: sorting stably from that order
+        // gives P1 P0 | P3 P2, so P1 and P2 are f2's boundary: all four infinite (jMetal).
+        // Breaking ties by index instead would give P0 P1 | P2 P3 and leave P1 and P2 at
+        // 0.2/0.3 + 1 each.
+        let p: Vec<Solution> = [[0.3, 0.0], [0.1, 0.0], [0.2, 1.0], [0.0, 1.0]]
+            .iter()
+            .map(|f| sol(f, 0.0))
+            .collect();
+        let (mut d, mut o) = (vec![], vec![]);
+        crowding_distance(&p, &mut d, &mut o);
+        assert!(d.iter().all(|v| v.is_infinite()), "{d:?}");
+        // Without ties the order of the points does not matter.
+        let q: Vec<Solution> = [[0.3, 0.1], [0.1, 0.4], [0.2, 0.2], [0.0, 0.9]]
+            .iter()
+            .map(|f| sol(f, 0.0))
+            .collect();
+        let mut r = q.clone();
+        r.reverse();
+        let (mut dq, mut dr) = (vec![], vec![]);
+        crowding_distance(&q, &mut dq, &mut o);
+        crowding_distance(&r, &mut dr, &mut o);
+        dr.reverse();
+        assert_eq!(dq, dr);
+    }
+
+    #[test]
+    fn members_keep_their_order_and_near_duplicates_stay_out() {
+        let mut c = CrowdingArchive::new(3);
+        for f in [[1.0, 5.0], [2.0, 4.0], [3.0, 3.0]] {
+            assert!(c.insert(&sol(&f, 0.0)));
+        }
+        // Within 1e-10 of a member in every objective: a duplicate.
+        assert!(!c.insert(&sol(&[2.0 + 5e-11, 4.0 - 5e-11], 0.0)));
+        // Dominates the middle member: it goes, the others keep their order, the new one is
+        // appended.
+        assert!(c.insert(&sol(&[1.5, 3.5], 0.0)));
+        let f: Vec<Vec<f64>> = c.members().iter().map(|m| m.f.clone()).collect();
+        assert_eq!(f, vec![vec![1.0, 5.0], vec![3.0, 3.0], vec![1.5, 3.5]]);
+        // Full: a fourth point drops the member with the smallest crowding distance.
+        // With (2.9,3.05): sorted by f1 (1,5) (1.5,3.5) (2.9,3.05) (3,3), ranges 2 and 2:
+        // (1.5,3.5) gets (2.9-1)/2 + (5-3.05)/2 = 1.925, (2.9,3.05) gets (3-1.5)/2 +
+        // (3.5-3)/2 = 1.0: the newcomer goes at once (false) and nothing changes.
+        assert!(!c.insert(&sol(&[2.9, 3.05], 0.0)));
+        let f: Vec<Vec<f64>> = c.members().iter().map(|m| m.f.clone()).collect();
+        assert_eq!(f, vec![vec![1.0, 5.0], vec![3.0, 3.0], vec![1.5, 3.5]]);
+        // With (0.5,6), an extreme: ranges 2.5 and 3; (1,5) gets (1.5-0.5)/2.5 + (6-3.5)/3
+        // = 1.233, (1.5,3.5) gets (3-1)/2.5 + (5-3)/3 = 1.467: the first member goes and the
+        // rest keep their order.
+        assert!(c.insert(&sol(&[0.5, 6.0], 0.0)));
+        let f: Vec<Vec<f64>> = c.members().iter().map(|m| m.f.clone()).collect();
+        assert_eq!(f, vec![vec![3.0, 3.0], vec![1.5, 3.5], vec![0.5, 6.0]]);
+    }
+
     proptest! {
         #[test]
         fn kept_orders_give_the_distances_of_a_fresh_sort(
@@ -616,7 +708,7 @@ mod tests {
                     // A saved and resumed archive rebuilds its orders.
                     c = serde_json::from_str(&serde_json::to_string(&c).unwrap()).unwrap();
                 }
-                prop_assert_eq!(&c.orders_for_test(), &sorted_orders(c.members()));
+                prop_assert_eq!(&c.orders_for_test(), &stable_orders(c.members()));
                 c.update_distances();
                 let (mut fresh, mut scratch) = (vec![], vec![]);
                 crowding_distance(c.members(), &mut fresh, &mut scratch);

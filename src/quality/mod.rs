@@ -34,6 +34,7 @@
 pub mod closure;
 pub mod epsilon;
 mod grasp_matrix;
+pub mod hull_distance;
 pub mod input;
 #[cfg(feature = "qhull")]
 pub mod linearized;
