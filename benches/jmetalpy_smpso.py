@@ -6,7 +6,8 @@
 
 Settings: swarm 100, CrowdingDistanceArchive(100), PolynomialMutation(1/n, 20), 25,000
 evaluations; seeds 1..runs (numpy Generator and `random`). Each run's final leader archive is
-written as `<out>/<problem>_<seed>.csv` with a header `f1,f2,...`, and its wall time to
+written as `<out>/<problem>_<seed>.csv` with a header `f1,f2,...,x1,x2,...` (objectives as
+jMetalPy computed them, then the decision variables), and its wall time to
 `<out>/times.csv`. Score the fronts with the same indicators and reference fronts as
 graspswarm: `cargo run --release --example score_fronts -- <out>`.
 """
@@ -63,10 +64,11 @@ def main():
                 wall = time.perf_counter() - t
                 front = alg.result()
                 m = len(front[0].objectives)
+                n = len(front[0].variables)
                 with open(os.path.join(a.out, f"{name}_{seed}.csv"), "w") as f:
-                    f.write(",".join(f"f{k + 1}" for k in range(m)) + "\n")
+                    f.write(",".join([f"f{k + 1}" for k in range(m)] + [f"x{k + 1}" for k in range(n)]) + "\n")
                     for s in front:
-                        f.write(",".join(repr(float(v)) for v in s.objectives) + "\n")
+                        f.write(",".join(repr(float(v)) for v in list(s.objectives) + list(s.variables)) + "\n")
                 times.write(f"{name},{seed},{wall:.3f}\n")
                 times.flush()
                 print(f"{name} seed {seed}: {len(front)} points, {wall:.2f} s", flush=True)

@@ -4,15 +4,23 @@
 //!
 //! `cargo run --release --example score_fronts -- DIR [RUNS]`
 //!
-//! `DIR` holds `<problem>_<seed>.csv` files (header `f1,f2,...`) and optionally `times.csv`
-//! (`problem,seed,wall_s`). HV uses the reference point 1.1 in every objective on the raw
-//! objectives (as pymoo); IGD the analytic front. Per-run values go to `DIR/scores.csv`.
+//! `DIR` holds `<problem>_<seed>.csv` files (header `f1,f2,...`, optionally followed by the
+//! decision variables `x1,x2,...`) and optionally `times.csv` (`problem,seed,wall_s`). HV uses
+//! the reference point 1.1 in every objective on the raw objectives (as pymoo); IGD the
+//! analytic front. Per-run values go to `DIR/scores.csv`.
+//!
+//! Where the decision variables are given, the other tool's points are scored on their
+//! objectives as graspswarm's problem definitions compute them, so both tools are judged on the
+//! same functions; the objectives the tool reported are scored too (`hv_reported`). The two
+//! differ where a tool evaluates a problem differently in floating point: jMetalPy's ZDT6
+//! computes `g` from `sum(x) - x1`, which rounds a tail sum below about `1e-17 x1` to exactly
+//! zero and so reports such points exactly on the Pareto front.
 
-#![allow(clippy::unwrap_used, clippy::expect_used)]
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::float_cmp)]
 
 use graspswarm::benchmarks::{by_name, Benchmark, NAMES};
 use graspswarm::mopso::indicators::{hypervolume, igd};
-use graspswarm::mopso::{Driver, Smpso, Termination};
+use graspswarm::mopso::{Driver, Problem, Smpso, Termination};
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(|a, b| a.total_cmp(b));
@@ -27,23 +35,99 @@ fn median(mut v: Vec<f64>) -> f64 {
     }
 }
 
+/// Two-sided p-value of the Mann-Whitney U test (normal approximation with tie and
+/// continuity corrections, as `scipy.stats.mannwhitneyu` for samples of more than 8).
+fn mann_whitney(a: &[f64], b: &[f64]) -> f64 {
+    let (n1, n2) = (a.len() as f64, b.len() as f64);
+    if a.is_empty() || b.is_empty() {
+        return f64::NAN;
+    }
+    let mut all: Vec<(f64, usize)> = a
+        .iter()
+        .map(|v| (*v, 0))
+        .chain(b.iter().map(|v| (*v, 1)))
+        .collect();
+    all.sort_by(|x, y| x.0.total_cmp(&y.0));
+    let (mut rank_a, mut ties, mut i) = (0.0, 0.0, 0);
+    while i < all.len() {
+        let mut j = i;
+        while j + 1 < all.len() && all[j + 1].0 == all[i].0 {
+            j += 1;
+        }
+        let t = (j - i + 1) as f64;
+        let rank = (i + j) as f64 / 2.0 + 1.0;
+        rank_a += rank * all[i..=j].iter().filter(|x| x.1 == 0).count() as f64;
+        ties += t * t * t - t;
+        i = j + 1;
+    }
+    let u = rank_a - n1 * (n1 + 1.0) / 2.0;
+    let n = n1 + n2;
+    let sd = (n1 * n2 / 12.0 * ((n + 1.0) - ties / (n * (n - 1.0)))).sqrt();
+    if sd == 0.0 {
+        return 1.0;
+    }
+    let z = ((u - n1 * n2 / 2.0).abs() - 0.5).max(0.0) / sd;
+    erfc(z / std::f64::consts::SQRT_2)
+}
+
+/// Complementary error function (Numerical Recipes' `erfcc`, relative error below 1.2e-7).
+fn erfc(x: f64) -> f64 {
+    let z = x.abs();
+    let t = 1.0 / (1.0 + 0.5 * z);
+    let r = t
+        * (-z * z - 1.265_512_23
+            + t * (1.000_023_68
+                + t * (0.374_091_96
+                    + t * (0.096_784_18
+                        + t * (-0.186_288_06
+                            + t * (0.278_868_07
+                                + t * (-1.135_203_98
+                                    + t * (1.488_515_87
+                                        + t * (-0.822_152_23 + t * 0.170_872_77)))))))))
+            .exp();
+    if x >= 0.0 {
+        r
+    } else {
+        2.0 - r
+    }
+}
+
+/// `better`, `worse` (the medians differ that way with p < 0.05) or `same`.
+fn verdict(ours: &[f64], theirs: &[f64], higher_is_better: bool) -> (f64, &'static str) {
+    let p = mann_whitney(ours, theirs);
+    let (mo, mt) = (median(ours.to_vec()), median(theirs.to_vec()));
+    let ours_ahead = if higher_is_better { mo > mt } else { mo < mt };
+    let word = if p.is_nan() || p >= 0.05 || mo == mt {
+        "same"
+    } else if ours_ahead {
+        "better"
+    } else {
+        "worse"
+    };
+    (p, word)
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let dir = std::path::PathBuf::from(args.get(1).expect("usage: score_fronts DIR [RUNS]"));
     let runs: u64 = args.get(2).map_or(5, |s| s.parse().unwrap());
     let times = std::fs::read_to_string(dir.join("times.csv")).unwrap_or_default();
-    let mut scores = String::from("problem,seed,hv_ours,hv_theirs,igd_ours,igd_theirs\n");
+    let mut scores =
+        String::from("problem,seed,hv_ours,hv_theirs,igd_ours,igd_theirs,hv_reported\n");
     println!(
-        "{:<7} {:>12} {:>12} {:>10} {:>10} {:>10} {:>10} {:>9} {:>9}",
+        "{:<7} {:>10} {:>10} {:>10} {:>7} {:>6}  {:>9} {:>9} {:>7} {:>6}  {:>8} {:>9}",
         "problem",
         "HV ours",
         "HV theirs",
+        "reported",
+        "p",
+        "HV",
         "IGD ours",
-        "IGD theirs",
+        "IGD thrs",
+        "p",
+        "IGD",
         "ms ours",
-        "ms theirs",
-        "HV ok",
-        "IGD ok"
+        "ms theirs"
     );
     for name in NAMES {
         let b = by_name(name).unwrap();
@@ -51,17 +135,41 @@ fn main() {
         let r = vec![1.1; b.num_objectives()];
         let (mut hv_t, mut igd_t, mut hv_o, mut igd_o, mut ms_o, mut ms_t) =
             (vec![], vec![], vec![], vec![], vec![], vec![]);
+        let mut hv_rep = vec![];
         for seed in 1..=runs {
             let path = dir.join(format!("{name}_{seed}.csv"));
             let Ok(text) = std::fs::read_to_string(&path) else {
                 continue;
             };
-            let pts: Vec<Vec<f64>> = text
+            let header: Vec<&str> = text.lines().next().unwrap_or("").split(',').collect();
+            let m = header.iter().filter(|h| h.starts_with('f')).count();
+            let has_x = header.iter().any(|h| h.starts_with('x'));
+            let rows: Vec<Vec<f64>> = text
                 .lines()
                 .skip(1)
                 .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
                 .collect();
+            let reported: Vec<Vec<f64>> = rows.iter().map(|row| row[..m].to_vec()).collect();
+            let pts: Vec<Vec<f64>> = if has_x {
+                rows.iter()
+                    .map(|row| {
+                        let mut f = vec![0.0; m];
+                        match &b {
+                            Benchmark::Zdt(p) => {
+                                p.evaluate(&row[m..], &mut f, &mut p.new_workspace())
+                            }
+                            Benchmark::Dtlz(p) => {
+                                p.evaluate(&row[m..], &mut f, &mut p.new_workspace())
+                            }
+                        };
+                        f
+                    })
+                    .collect()
+            } else {
+                reported.clone()
+            };
             hv_t.push(hypervolume(&pts, &r));
+            hv_rep.push(hypervolume(&reported, &r));
             igd_t.push(igd(&pts, &front));
             for line in times.lines().skip(1) {
                 let c: Vec<&str> = line.split(',').collect();
@@ -79,29 +187,34 @@ fn main() {
             igd_o.push(igd(&f, &front));
             let last = |v: &Vec<f64>| v[v.len() - 1];
             scores.push_str(&format!(
-                "{name},{seed},{},{},{},{}\n",
+                "{name},{seed},{},{},{},{},{}\n",
                 last(&hv_o),
                 last(&hv_t),
                 last(&igd_o),
-                last(&igd_t)
+                last(&igd_t),
+                last(&hv_rep)
             ));
             ms_o.push(res.seconds * 1e3);
         }
         if hv_t.is_empty() {
             continue;
         }
-        let (ho, ht, io, it) = (median(hv_o), median(hv_t), median(igd_o), median(igd_t));
+        let (ph, vh) = verdict(&hv_o, &hv_t, true);
+        let (pi, vi) = verdict(&igd_o, &igd_t, false);
         println!(
-            "{:<7} {:>12.6} {:>12.6} {:>10.6} {:>10.6} {:>10.1} {:>10.1} {:>9} {:>9}",
+            "{:<7} {:>10.6} {:>10.6} {:>10.6} {:>7.3} {:>6}  {:>9.6} {:>9.6} {:>7.3} {:>6}  {:>8.1} {:>9.1}",
             name,
-            ho,
-            ht,
-            io,
-            it,
+            median(hv_o),
+            median(hv_t),
+            median(hv_rep),
+            ph,
+            vh,
+            median(igd_o),
+            median(igd_t),
+            pi,
+            vi,
             median(ms_o),
             median(ms_t),
-            if ho >= ht { "yes" } else { "no" },
-            if io <= it { "yes" } else { "no" }
         );
     }
     std::fs::write(dir.join("scores.csv"), scores).unwrap();
