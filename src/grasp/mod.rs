@@ -20,9 +20,9 @@
 //! **Constraints:** at least `min_contacts` fingertip contacts, no penetration, no contact but
 //! fingertips, and every objective defined. The violation is graded: the gaps of the fingertips
 //! nearest to touching, the depth of every penetration, 1 mm per other touching link, and
-//! 0.1 mm per undefined objective plus up to 0.1 mm more by how far the contacts are from
-//! resisting the task wrenches ([`crate::quality::hull_distance`]), so the swarm is led toward feasible
-//! grasps.
+//! 0.1 mm per undefined objective, and, when a metric finds the task wrenches cannot be
+//! resisted, up to 0.1 mm more by how far the contacts are from resisting them
+//! ([`crate::quality::hull_distance`]), so the swarm is led toward feasible grasps.
 
 use crate::contact::{
     detect_contacts_into, CloseOutcome, Closer, ClosingOptions, Contact, ContactOptions,
@@ -463,7 +463,7 @@ impl Problem for GraspProblem {
             }
             violation += sum + 1e-4;
         }
-        let mut undefined = false;
+        let mut unresisted = false;
         for (k, q) in self.metrics.iter().enumerate() {
             let v = if have >= 1 {
                 q.evaluate(&r.contacts, &self.ctx)
@@ -479,14 +479,14 @@ impl Problem for GraspProblem {
                 (Status::Ok | Status::Inaccurate | Status::NotForceClosure, Some(val)) => {
                     f[k] = sign * val
                 }
-                _ => {
+                (status, _) => {
                     f[k] = 1e3;
                     violation += 1e-4;
-                    undefined = true;
+                    unresisted |= status == Status::Infeasible;
                 }
             }
         }
-        if undefined && have >= 1 {
+        if unresisted && have >= 1 {
             // Graded (0 to 1e-4 more) by how far the contacts are from resisting the task
             // wrenches, so grasps that cannot resist them still show the way to some that
             // can.
