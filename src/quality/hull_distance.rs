@@ -1,21 +1,22 @@
-//! How far a grasp is from force closure: the Euclidean distance from the origin to the convex
-//! hull of its primitive contact wrenches, with each friction cone linearised by 4 edges
-//! `n +- mu t1`, `n +- mu t2` (torsion of soft contacts left out), wrenches `[f; (r x f)/rho]`.
+//! How far a grasp is from resisting its task wrenches: for each task wrench `w`, the
+//! Euclidean distance from `-w / |w|` to the cone spanned by the grasp's primitive contact
+//! wrenches, each friction cone linearised by 4 edges `n +- mu t1`, `n +- mu t2` (torsion of
+//! soft contacts left out), wrenches `[f; (r x f)/rho]`.
 //!
-//! It is 0 when the origin is inside that hull (the grasp is in force closure on the
-//! inscribed pyramids, and so on the exact cones) and grows as the contacts crowd onto one
-//! side of the object: a graded measure for guiding a search toward grasps that can resist
-//! their task wrenches, where a metric that is merely undefined would give no direction.
+//! It is 0 when every task wrench can be resisted on those inscribed pyramids (and so on the
+//! exact cones) and grows as the contacts crowd onto one side of the object: a graded measure
+//! for guiding a search toward grasps that hold, where a metric that is merely infeasible
+//! gives no direction.
 //!
 //! Computed by pairwise Frank-Wolfe (Lacoste-Julien and Jaggi 2015) on
-//! `min |x|^2 / 2` over the hull, which converges linearly for polytopes; it stops when the
-//! duality gap `x . (x - s)` is below `1e-14` (so `|x|` is within `1.5e-7` of the distance)
-//! or after 2,000 steps. No allocation once `buf` has grown.
+//! `min |x - target|^2 / 2` over the hull of the cone's apex and its edges (truncated at 10
+//! times their length), which converges linearly for polytopes; it stops when the duality gap
+//! is below `1e-14` or after 400 steps. No allocation once `buf` has grown.
 //!
 //! ```
 //! use graspswarm::contact::{Contact, ContactModel};
 //! use graspswarm::math::Vec3;
-//! use graspswarm::quality::{hull_distance::wrench_hull_distance, GraspContext};
+//! use graspswarm::quality::{hull_distance::task_cone_distance, GraspContext};
 //! let c = |x: f64| Contact {
 //!     point: Vec3::zeros(),
 //!     normal: Vec3::new(x, 0.0, 0.0),
@@ -24,12 +25,13 @@
 //!     model: ContactModel::Hard,
 //!     gap: 0.0,
 //! };
-//! let ctx = GraspContext::new(Vec3::zeros(), 1.0);
+//! let mut ctx = GraspContext::new(Vec3::zeros(), 1.0);
+//! // A load pushing along -x: a push along +x at the centre holds it; a push along -x
+//! // cannot (its cone's nearest point to (1,0,...) is the apex: distance 1).
+//! ctx.tasks = vec![[-1.0, 0.0, 0.0, 0.0, 0.0, 0.0]];
 //! let mut buf = Vec::new();
-//! // One push along +x at the centre: the nearest hull point is the pure normal force.
-//! assert!((wrench_hull_distance(&[c(1.0)], &ctx, &mut buf) - 1.0).abs() < 1e-6);
-//! // Two opposite pushes balance: the origin is on the hull.
-//! assert!(wrench_hull_distance(&[c(1.0), c(-1.0)], &ctx, &mut buf) < 1e-6);
+//! assert!(task_cone_distance(&[c(1.0)], &ctx, &mut buf) < 1e-6);
+//! assert!((task_cone_distance(&[c(-1.0)], &ctx, &mut buf) - 1.0).abs() < 1e-6);
 //! ```
 
 use super::{contact_wrenches, GraspContext};
@@ -38,26 +40,11 @@ use crate::math::Real;
 
 /// Edges per linearised cone.
 const EDGES: usize = 4;
-/// Most steps.
-const MAX_STEPS: usize = 2000;
+/// Most steps per task wrench.
+const STEPS: usize = 400;
 
 fn dot(a: &[Real; 6], b: &[Real; 6]) -> Real {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
-}
-
-/// The distance from the origin to the hull of `contacts`' edge wrenches (see the module
-/// docs); `buf` is scratch space (points and their weights). `Real::INFINITY` without
-/// contacts.
-pub fn wrench_hull_distance(
-    contacts: &[Contact],
-    ctx: &GraspContext,
-    buf: &mut Vec<([Real; 6], Real)>,
-) -> Real {
-    edge_points(contacts, ctx, 1.0, buf);
-    if buf.is_empty() {
-        return Real::INFINITY;
-    }
-    nearest(buf, &[0.0; 6], MAX_STEPS)
 }
 
 /// How far the grasp is from resisting each of its task wrenches: the mean over the tasks
@@ -85,7 +72,7 @@ pub fn task_cone_distance(
         let target: [Real; 6] = std::array::from_fn(|k| -w[k] / norm);
         edge_points(contacts, ctx, 10.0, buf);
         buf.push(([0.0; 6], 0.0));
-        sum += nearest(buf, &target, 400).min(1.0);
+        sum += nearest(buf, &target, STEPS).min(1.0);
     }
     sum / ctx.tasks.len() as Real
 }
@@ -188,6 +175,11 @@ mod tests {
 
     #[test]
     fn distances_by_hand() {
+        // The distance from the origin to the hull of the edge wrenches themselves.
+        let origin_distance = |cs: &[Contact], ctx: &GraspContext, buf: &mut Vec<_>| {
+            edge_points(cs, ctx, 1.0, buf);
+            nearest(buf, &[0.0; 6], 2000)
+        };
         let ctx = GraspContext::new(Vec3::zeros(), 1.0);
         let mut buf = Vec::new();
         // Two contacts at the centre pushing along +x and +y (mu = 0.5): their 8 edge forces
@@ -195,7 +187,7 @@ mod tests {
         // normals' directions pulled by friction: the edges (1, -0.5, 0) and (-0.5, 1, 0)
         // bound it, and the nearest point of that segment is (0.25, 0.25, 0): distance
         // sqrt(0.125).
-        let d = wrench_hull_distance(
+        let d = origin_distance(
             &[
                 contact([0.0; 3], [1.0, 0.0, 0.0], 0.5),
                 contact([0.0; 3], [0.0, 1.0, 0.0], 0.5),
@@ -213,7 +205,7 @@ mod tests {
                 contact([0.0; 3], [a.cos(), a.sin(), 0.0], 0.5)
             })
             .collect();
-        assert!(wrench_hull_distance(&tri, &ctx, &mut buf) < 1e-6);
+        assert!(origin_distance(&tri, &ctx, &mut buf) < 1e-6);
         // Moving the same contacts to the surface of a 2.5 cm sphere (pushing inward) keeps
         // the forces balanced and adds no torque: still 0. All three on one side (normals
         // within 30 degrees of -x): far from closure.
@@ -228,7 +220,7 @@ mod tests {
             })
             .collect();
         let ctx = GraspContext::new(Vec3::zeros(), 0.025);
-        assert!(wrench_hull_distance(&sphere, &ctx, &mut buf) < 1e-6);
+        assert!(origin_distance(&sphere, &ctx, &mut buf) < 1e-6);
         let one_side: Vec<Contact> = (-1..=1)
             .map(|k| {
                 let a = std::f64::consts::PI + 0.5 * k as Real;
@@ -239,9 +231,8 @@ mod tests {
                 )
             })
             .collect();
-        let far = wrench_hull_distance(&one_side, &ctx, &mut buf);
+        let far = origin_distance(&one_side, &ctx, &mut buf);
         assert!(far > 0.3, "{far}");
-        assert!(wrench_hull_distance(&[], &ctx, &mut buf).is_infinite());
     }
 
     #[test]
