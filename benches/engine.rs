@@ -60,9 +60,9 @@ fn benches(c: &mut Criterion) {
             a.len()
         })
     });
-    let (mut d, mut o) = (Vec::new(), Vec::new());
+    let mut d = Vec::new();
     c.bench_function("archive/crowding_distance_100_points_2_objectives", |b| {
-        b.iter(|| crowding_distance(black_box(&front), &mut d, &mut o))
+        b.iter(|| crowding_distance(black_box(&front), &mut d))
     });
     let f2: Vec<Vec<f64>> = front.iter().map(|s| s.f.clone()).collect();
     c.bench_function("indicators/hypervolume_100_points_2_objectives", |b| {

@@ -127,9 +127,8 @@ fn crowding_from_orders(orders: &[Vec<(Real, usize)>], n: usize, out: &mut Vec<R
 /// Crowding distance of every point (Deb et al. 2002), as jMetal computes it: for each
 /// objective, sort (stably, from the previous objective's order; see [`stable_orders`]) and
 /// add the normalised gap between the two neighbours; boundary points get infinity. Writes
-/// into `out`; `order` is scratch space kept for the signature.
-pub fn crowding_distance(points: &[Solution], out: &mut Vec<Real>, order: &mut Vec<(Real, usize)>) {
-    order.clear();
+/// into `out`.
+pub fn crowding_distance(points: &[Solution], out: &mut Vec<Real>) {
     crowding_from_orders(&stable_orders(points), points.len(), out);
 }
 
@@ -199,11 +198,10 @@ pub struct CrowdingArchive {
     members: Vec<Solution>,
     #[serde(skip)]
     distance: Vec<Real>,
-    /// Per objective, `(value, member index)` sorted; valid when `ordered`.
+    /// Per objective, `(value, member index)` sorted; empty (and rebuilt) after
+    /// deserialisation.
     #[serde(skip)]
     orders: Vec<Vec<(Real, usize)>>,
-    #[serde(skip)]
-    ordered: bool,
     /// Scratch space for the order updates.
     #[serde(skip)]
     scratch: Vec<usize>,
@@ -226,7 +224,6 @@ impl CrowdingArchive {
             members: Vec::new(),
             distance: Vec::new(),
             orders: Vec::new(),
-            ordered: false,
             scratch: Vec::new(),
             gone: Vec::new(),
         }
@@ -238,9 +235,10 @@ impl CrowdingArchive {
     }
     /// Build the per-objective orders if they are not current (after deserialisation).
     fn ensure_orders(&mut self) {
-        if !self.ordered || self.orders.len() != self.members.first().map_or(0, |p| p.f.len()) {
+        // Kept orders hold one list per objective; none (a new or deserialised archive)
+        // means they are to be built.
+        if self.orders.len() != self.members.first().map_or(0, |p| p.f.len()) {
             self.orders = stable_orders(&self.members);
-            self.ordered = true;
         }
     }
     /// Insert from slices (no copy unless accepted).
@@ -627,8 +625,8 @@ mod tests {
             .iter()
             .map(|f| sol(f, 0.0))
             .collect();
-        let (mut d, mut o) = (vec![], vec![]);
-        crowding_distance(&p, &mut d, &mut o);
+        let mut d = vec![];
+        crowding_distance(&p, &mut d);
         assert!(d[0].is_infinite() && d[3].is_infinite());
         // (1,3): neighbours (0,4),(2,2): 2/4 + 2/4 = 1. (2,2): (1,3),(4,0): 3/4 + 3/4 = 1.5.
         assert!((d[1] - 1.0).abs() < 1e-15 && (d[2] - 1.5).abs() < 1e-15);
@@ -645,8 +643,8 @@ mod tests {
             .iter()
             .map(|f| sol(f, 0.0))
             .collect();
-        let (mut d, mut o) = (vec![], vec![]);
-        crowding_distance(&p, &mut d, &mut o);
+        let mut d = vec![];
+        crowding_distance(&p, &mut d);
         assert!(d.iter().all(|v| v.is_infinite()), "{d:?}");
         // Without ties the order of the points does not matter.
         let q: Vec<Solution> = [[0.3, 0.1], [0.1, 0.4], [0.2, 0.2], [0.0, 0.9]]
@@ -656,8 +654,8 @@ mod tests {
         let mut r = q.clone();
         r.reverse();
         let (mut dq, mut dr) = (vec![], vec![]);
-        crowding_distance(&q, &mut dq, &mut o);
-        crowding_distance(&r, &mut dr, &mut o);
+        crowding_distance(&q, &mut dq);
+        crowding_distance(&r, &mut dr);
         dr.reverse();
         assert_eq!(dq, dr);
     }
@@ -710,8 +708,8 @@ mod tests {
                 }
                 prop_assert_eq!(&c.orders_for_test(), &stable_orders(c.members()));
                 c.update_distances();
-                let (mut fresh, mut scratch) = (vec![], vec![]);
-                crowding_distance(c.members(), &mut fresh, &mut scratch);
+                let mut fresh = vec![];
+                crowding_distance(c.members(), &mut fresh);
                 prop_assert_eq!(c.distances(), &fresh[..]);
             }
         }
