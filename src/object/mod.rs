@@ -323,7 +323,8 @@ impl Object {
 
     /// Clearance between link geometry placed at `link` (world from link) and the object.
     /// Exact when the gap is at most `max_gap`; beyond, `gap` is a lower bound (from the
-    /// bounding spheres), which is all conservative advancement needs.
+    /// bounding spheres or, for convex shapes, the tangents of the distance along a capsule's
+    /// axis), which is all conservative advancement needs.
     pub fn clearance(&self, g: &Geometry, link: &Iso3, max_gap: Real) -> Clearance {
         let com = self.center_of_mass();
         let tp = |v: &Vec3| link.transform_point(&Point3::from(*v)).coords;
@@ -337,12 +338,27 @@ impl Object {
                 if bound > max_gap {
                     return far(bound, &a, &com);
                 }
-                let t = match &self.shape {
-                    Shape::Sphere { .. } => seg_t,
-                    s if s.is_convex() => golden_min(|t| self.signed_distance(&(a + (b - a) * t))),
-                    _ => return self.parry_clearance(g, link, max_gap, &a, &b),
-                };
-                self.ball_clearance(&(a + (b - a) * t), *radius)
+                match &self.shape {
+                    Shape::Sphere { .. } => self.ball_clearance(&(a + (b - a) * seg_t), *radius),
+                    s if s.is_convex() => {
+                        let ab = b - a;
+                        let m = convex_min(
+                            |t| {
+                                let s = self.query(&(a + ab * t));
+                                (s.distance, s.normal.dot(&ab), s)
+                            },
+                            max_gap + radius,
+                        );
+                        let c = a + ab * m.t;
+                        Clearance {
+                            gap: m.value.max(bound + radius) - radius,
+                            on_geometry: c - m.at.normal * *radius,
+                            on_object: m.at.point,
+                            normal: m.at.normal,
+                        }
+                    }
+                    _ => self.parry_clearance(g, link, max_gap, &a, &b),
+                }
             }
             Geometry::Box { pose, half_extents } => {
                 let c = link * pose;
@@ -541,37 +557,91 @@ pub(crate) fn segment_point_distance(a: &Vec3, b: &Vec3, p: &Vec3) -> (Real, Rea
     ((a + ab * t - p).norm(), t)
 }
 
-/// Minimiser on [0, 1] of a convex function by golden-section search (to 1e-9).
-fn golden_min(f: impl Fn(Real) -> Real) -> Real {
-    const G: Real = 0.618_033_988_749_894_8;
-    let (mut lo, mut hi) = (0.0, 1.0);
-    let mut x1 = hi - G * (hi - lo);
-    let mut x2 = lo + G * (hi - lo);
-    let (mut f1, mut f2) = (f(x1), f(x2));
-    while hi - lo > 1e-9 {
-        if f1 <= f2 {
-            hi = x2;
-            x2 = x1;
-            f2 = f1;
-            x1 = hi - G * (hi - lo);
-            f1 = f(x1);
+/// The minimum of a convex function on `[0, 1]`, as [`convex_min`] found it.
+#[derive(Debug, Clone, Copy)]
+struct ConvexMin<S> {
+    /// Where the smallest value evaluated is.
+    t: Real,
+    /// The minimum: the smallest value evaluated (at most 1e-15 above the true minimum),
+    /// or, where the minimum is above the `stop_above` given, a lower bound on it.
+    value: Real,
+    /// What the function returned at `t`.
+    at: S,
+}
+
+/// Minimum on `[0, 1]` of a convex `f`, given as `t -> (f(t), a subgradient at t, data)`
+/// (for the signed distance of a convex body along a segment `a + t (b - a)`: the distance
+/// and `normal . (b - a)`). A subgradient of each sign brackets the minimiser; regula falsi
+/// with the Illinois modification drives the subgradient to zero (superlinearly where `f` is
+/// smooth, one step for a quadratic), and the tangents at the bracket's ends, which lie below
+/// a convex function, meet at a lower bound on the minimum. It stops when that bound is
+/// within 1e-15 of the smallest value seen, or above `stop_above` (then `value` is that
+/// bound: enough for a caller that only needs to know the minimum is that large).
+fn convex_min<S: Copy>(f: impl Fn(Real) -> (Real, Real, S), stop_above: Real) -> ConvexMin<S> {
+    let (f0, g0, s0) = f(0.0);
+    if g0 >= 0.0 {
+        return ConvexMin {
+            t: 0.0,
+            value: f0,
+            at: s0,
+        };
+    }
+    let (f1, g1, s1) = f(1.0);
+    if g1 <= 0.0 {
+        return ConvexMin {
+            t: 1.0,
+            value: f1,
+            at: s1,
+        };
+    }
+    let (mut lo, mut flo, mut glo) = (0.0, f0, g0);
+    let (mut hi, mut fhi, mut ghi) = (1.0, f1, g1);
+    // The slopes regula falsi uses (halved on a side that stays put: Illinois).
+    let (mut slo, mut shi) = (g0, g1);
+    let mut best = if f0 <= f1 {
+        (0.0, f0, s0)
+    } else {
+        (1.0, f1, s1)
+    };
+    let mut side = 0;
+    let mut lower = Real::NEG_INFINITY;
+    for _ in 0..100 {
+        // Tangents at lo and hi meet at x_t with value `lower`.
+        let xt = ((fhi - ghi * hi) - (flo - glo * lo)) / (glo - ghi);
+        lower = lower.max(flo + glo * (xt - lo));
+        if best.1 - lower <= 1e-15 || lower > stop_above || hi - lo <= 1e-15 {
+            break;
+        }
+        let mut x = lo - slo * (hi - lo) / (shi - slo);
+        if !(x > lo && x < hi) {
+            x = 0.5 * (lo + hi);
+        }
+        let (fx, gx, sx) = f(x);
+        if fx < best.1 {
+            best = (x, fx, sx);
+        }
+        if gx == 0.0 {
+            lower = fx;
+            break;
+        }
+        if gx < 0.0 {
+            (lo, flo, glo, slo) = (x, fx, gx, gx);
+            if side == -1 {
+                shi *= 0.5;
+            }
+            side = -1;
         } else {
-            lo = x1;
-            x1 = x2;
-            f1 = f2;
-            x2 = lo + G * (hi - lo);
-            f2 = f(x2);
+            (hi, fhi, ghi, shi) = (x, fx, gx, gx);
+            if side == 1 {
+                slo *= 0.5;
+            }
+            side = 1;
         }
     }
-    // The ends are candidates too (the minimum of a convex function may sit at an end).
-    let mid = 0.5 * (lo + hi);
-    let (fm, f0, fe) = (f(mid), f(0.0), f(1.0));
-    if f0 <= fm && f0 <= fe {
-        0.0
-    } else if fe <= fm {
-        1.0
-    } else {
-        mid
+    ConvexMin {
+        t: best.0,
+        value: if lower > stop_above { lower } else { best.1 },
+        at: best.2,
     }
 }
 
@@ -707,7 +777,14 @@ mod tests {
                     m.gap,
                     c.gap
                 );
-                assert!((m.normal - c.normal).norm() < 1e-6 || c.gap < 1e-4);
+                assert!(
+                    (m.normal - c.normal).norm() < 1e-6 || c.gap < 1e-4,
+                    "{a} {b} {} {} {} {}",
+                    m.normal,
+                    c.normal,
+                    m.gap,
+                    c.gap
+                );
                 checked += 1;
             } else if c.gap < -0.008 {
                 assert!(
@@ -776,5 +853,67 @@ mod tests {
             radius: 0.01,
         };
         assert!(s.clearance(&far, &Iso3::identity(), 0.01).gap > 0.9);
+    }
+
+    #[test]
+    fn convex_min_on_hand_computed_functions() {
+        use std::cell::Cell;
+        let calls = Cell::new(0);
+        // A quadratic: regula falsi on the derivative is exact in one step.
+        let q = |t: f64| {
+            calls.set(calls.get() + 1);
+            (2.0 * (t - 0.3) * (t - 0.3) + 0.5, 4.0 * (t - 0.3), ())
+        };
+        let m = convex_min(q, 10.0);
+        assert!(
+            (m.t - 0.3).abs() < 1e-12 && (m.value - 0.5).abs() < 1e-15,
+            "{m:?}"
+        );
+        assert!(calls.get() <= 4, "{} evaluations", calls.get());
+        // A kink (a subgradient of each sign on either side): 2 |t - 0.7| - 1.
+        let k = |t: f64| {
+            (
+                2.0 * (t - 0.7).abs() - 1.0,
+                if t < 0.7 { -2.0 } else { 2.0 },
+                (),
+            )
+        };
+        let m = convex_min(k, 10.0);
+        assert!((m.value + 1.0).abs() <= 1e-12, "{m:?}");
+        // Minima at the ends.
+        let up = |t: f64| (t + 1.0, 1.0, ());
+        assert_eq!(convex_min(up, 10.0).t, 0.0);
+        let down = |t: f64| (-t, -1.0, ());
+        let m = convex_min(down, 10.0);
+        assert_eq!((m.t, m.value), (1.0, -1.0));
+        // Stopping early: a valid lower bound above the threshold. (t - 0.5)^2 + 1 has
+        // tangents at 0 and 1 meeting at 0.75.
+        let q2 = |t: f64| ((t - 0.5) * (t - 0.5) + 1.0, 2.0 * (t - 0.5), ());
+        let m = convex_min(q2, 0.5);
+        assert!(m.value > 0.5 && m.value <= 1.0, "{m:?}");
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn capsule_clearance_matches_a_dense_scan(
+            object in proptest::sample::select(vec!["cube", "barrel", "cylinder"]),
+            a in proptest::array::uniform3(-0.06f64..0.06),
+            b in proptest::array::uniform3(-0.06f64..0.06),
+        ) {
+            let o = Object::builtin(object).unwrap();
+            let (a, b) = (Vec3::from(a), Vec3::from(b));
+            let cap = Geometry::Capsule { a, b, radius: 0.004 };
+            let c = o.clearance(&cap, &Iso3::identity(), 1.0);
+            // The exact minimum is at most the smallest of 20,001 samples, and not much below
+            // (the distance is 1-Lipschitz in the point, the samples 0.05 |b - a| mm apart).
+            let scan = (0..=20_000)
+                .map(|i| o.signed_distance(&(a + (b - a) * (i as f64 / 20_000.0))))
+                .fold(f64::INFINITY, f64::min) - 0.004;
+            proptest::prop_assert!(c.gap <= scan + 1e-12, "{} > scan {}", c.gap, scan);
+            proptest::prop_assert!(c.gap >= scan - (b - a).norm() / 20_000.0, "{} < scan {}", c.gap, scan);
+            // The reported points are consistent with the gap.
+            let d = o.signed_distance(&(c.on_geometry + c.normal * 0.004));
+            proptest::prop_assert!((d - 0.004 - c.gap).abs() < 1e-9, "{d} vs {}", c.gap);
+        }
     }
 }
