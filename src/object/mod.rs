@@ -882,10 +882,13 @@ mod tests {
         assert!((m.value + 1.0).abs() <= 1e-12, "{m:?}");
         // Minima at the ends.
         let up = |t: f64| (t + 1.0, 1.0, ());
-        assert_eq!(convex_min(up, 10.0).t, 0.0);
+        assert!(convex_min(up, 10.0).t.abs() < 1e-15);
         let down = |t: f64| (-t, -1.0, ());
         let m = convex_min(down, 10.0);
-        assert_eq!((m.t, m.value), (1.0, -1.0));
+        assert!(
+            (m.t - 1.0).abs() < 1e-15 && (m.value + 1.0).abs() < 1e-15,
+            "{m:?}"
+        );
         // Stopping early: a valid lower bound above the threshold. (t - 0.5)^2 + 1 has
         // tangents at 0 and 1 meeting at 0.75.
         let q2 = |t: f64| ((t - 0.5) * (t - 0.5) + 1.0, 2.0 * (t - 0.5), ());

@@ -54,6 +54,22 @@ pub struct ContactWrenches {
     pub soft: bool,
 }
 
+impl ContactWrenches {
+    /// Edge `j` of `edges` of the linearised friction cone (GraspIt's; torsion left out):
+    /// `n + mu (cos(2 pi j / edges) t1 + sin(2 pi j / edges) t2)`, the quarter turns' cosines
+    /// and sines exactly 0 and +-1.
+    pub fn cone_edge(&self, j: usize, edges: usize) -> [Real; 6] {
+        let (s, c) = if (4 * j) % edges == 0 {
+            [(0.0, 1.0), (1.0, 0.0), (0.0, -1.0), (-1.0, 0.0)][(4 * j / edges) % 4]
+        } else {
+            (std::f64::consts::TAU * j as Real / edges as Real).sin_cos()
+        };
+        std::array::from_fn(|k| {
+            self.normal[k] + self.mu * (c * self.tangent[0][k] + s * self.tangent[1][k])
+        })
+    }
+}
+
 fn wrench(f: &Vec3, r: &Vec3, rho: Real) -> [Real; 6] {
     let t = r.cross(f) / rho;
     [f.x, f.y, f.z, t.x, t.y, t.z]
@@ -115,6 +131,39 @@ pub fn grasp_matrix(contacts: &[Contact], ctx: &GraspContext) -> na::DMatrix<Rea
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    #[allow(clippy::float_cmp)] // the quarter turns are exact
+    fn cone_edges_are_the_friction_cone_edges() {
+        let c = Contact {
+            point: Vec3::new(0.01, 0.02, 0.0),
+            normal: Vec3::new(1.0, 2.0, -3.0).normalize(),
+            mu: 0.4,
+            finger: 0,
+            model: crate::contact::ContactModel::Hard,
+            gap: 0.0,
+        };
+        let w = contact_wrenches(&c, &GraspContext::new(Vec3::zeros(), 0.05));
+        let lin = |a: Real, b: Real| -> [Real; 6] {
+            std::array::from_fn(|k| w.normal[k] + 0.4 * (a * w.tangent[0][k] + b * w.tangent[1][k]))
+        };
+        // Four edges: exactly n + mu t1, n + mu t2, n - mu t1, n - mu t2.
+        for (j, (a, b)) in [(1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (0.0, -1.0)]
+            .into_iter()
+            .enumerate()
+        {
+            assert_eq!(w.cone_edge(j, 4), lin(a, b), "edge {j}");
+        }
+        // Eight edges: the quarter turns exact, the others at 45 degrees.
+        let h = std::f64::consts::FRAC_1_SQRT_2;
+        assert_eq!(w.cone_edge(2, 8), lin(0.0, 1.0));
+        let e = w.cone_edge(3, 8);
+        let x = lin(-h, h);
+        assert!(
+            e.iter().zip(&x).all(|(p, q)| (p - q).abs() < 1e-15),
+            "{e:?} {x:?}"
+        );
+    }
 
     #[test]
     fn tangents_are_orthonormal_and_follow_graspit() {

@@ -8,10 +8,12 @@
 //! for guiding a search toward grasps that hold, where a metric that is merely infeasible
 //! gives no direction.
 //!
-//! Computed by pairwise Frank-Wolfe (Lacoste-Julien and Jaggi 2015) on
-//! `min |x - target|^2 / 2` over the hull of the cone's apex and its edges (truncated at 10
-//! times their length), which converges linearly for polytopes; it stops when the duality gap
-//! is below `1e-14` or after 400 steps. No allocation once `buf` has grown.
+//! Computed exactly by the active-set method for non-negative least squares (Lawson and
+//! Hanson 1974, `min |E l - target|` over `l >= 0`, `E` the edge wrenches as columns): it adds
+//! the edge most aligned with the residual, solves the least-squares problem on the active
+//! edges (Cholesky of their Gram matrix, at most 6 in six dimensions), and steps back to
+//! keep every weight non-negative, ending when no edge makes an acute angle with the
+//! residual (the optimality condition `E^T r <= 0`). No allocation once `buf` has grown.
 //!
 //! ```
 //! use graspswarm::contact::{Contact, ContactModel};
@@ -34,23 +36,25 @@
 //! assert!((task_cone_distance(&[c(-1.0)], &ctx, &mut buf) - 1.0).abs() < 1e-6);
 //! ```
 
+// Fixed-size 6-vector and small matrix arithmetic reads best with indices.
+#![allow(clippy::needless_range_loop)]
+
 use super::{contact_wrenches, GraspContext};
 use crate::contact::Contact;
 use crate::math::Real;
 
 /// Edges per linearised cone.
 const EDGES: usize = 4;
-/// Most steps per task wrench.
-const STEPS: usize = 400;
+/// Active edges at most (the dimension of wrench space).
+const DIM: usize = 6;
 
 fn dot(a: &[Real; 6], b: &[Real; 6]) -> Real {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
 /// How far the grasp is from resisting each of its task wrenches: the mean over the tasks
-/// `w` of the distance from `-w / |w|` to the cone spanned by the edge wrenches (the cone
-/// truncated at 10 times the edges' length, which holds the nearest point for any but
-/// grazing cones), each in `[0, 1]`. 0 when every task wrench can be resisted on the
+/// `w` of the distance from `-w / |w|` to the cone spanned by the edge wrenches, each in
+/// `[0, 1]` (the cone holds the origin). 0 when every task wrench can be resisted on the
 /// linearised cones; 0 without tasks; 1 without contacts.
 pub fn task_cone_distance(
     contacts: &[Contact],
@@ -63,6 +67,11 @@ pub fn task_cone_distance(
     if contacts.is_empty() {
         return 1.0;
     }
+    buf.clear();
+    for c in contacts {
+        let w = contact_wrenches(c, ctx);
+        buf.extend((0..EDGES).map(|j| (w.cone_edge(j, EDGES), 0.0)));
+    }
     let mut sum = 0.0;
     for w in &ctx.tasks {
         let norm = dot(w, w).sqrt();
@@ -70,92 +79,142 @@ pub fn task_cone_distance(
             continue;
         }
         let target: [Real; 6] = std::array::from_fn(|k| -w[k] / norm);
-        edge_points(contacts, ctx, 10.0, buf);
-        buf.push(([0.0; 6], 0.0));
-        sum += nearest(buf, &target, STEPS).min(1.0);
+        sum += cone_distance(buf, &target).min(1.0);
     }
     sum / ctx.tasks.len() as Real
 }
 
-/// The edge wrenches of every contact's 4-edge pyramid, times `scale`, with zero weights.
-fn edge_points(
-    contacts: &[Contact],
-    ctx: &GraspContext,
-    scale: Real,
-    buf: &mut Vec<([Real; 6], Real)>,
-) {
-    buf.clear();
-    for c in contacts {
-        let w = contact_wrenches(c, ctx);
-        for j in 0..EDGES {
-            let (t, s) = match j {
-                0 => (0, 1.0),
-                1 => (0, -1.0),
-                2 => (1, 1.0),
-                _ => (1, -1.0),
-            };
-            let p: [Real; 6] =
-                std::array::from_fn(|k| scale * (w.normal[k] + s * w.mu * w.tangent[t][k]));
-            buf.push((p, 0.0));
-        }
-    }
-}
-
-/// Pairwise Frank-Wolfe on `min |x - target|^2 / 2` over the hull of `buf`'s points (their
-/// weights are overwritten); the distance reached.
-fn nearest(buf: &mut [([Real; 6], Real)], target: &[Real; 6], steps: usize) -> Real {
-    let sub = |a: &[Real; 6], b: &[Real; 6]| -> [Real; 6] { std::array::from_fn(|k| a[k] - b[k]) };
-    for p in buf.iter_mut() {
-        p.1 = 0.0;
-    }
-    // Start at the vertex nearest the target.
-    let first = (0..buf.len())
-        .min_by(|&a, &b| {
-            let (da, db) = (sub(&buf[a].0, target), sub(&buf[b].0, target));
-            dot(&da, &da).total_cmp(&dot(&db, &db))
-        })
-        .unwrap_or(0);
-    buf[first].1 = 1.0;
-    let mut x = buf[first].0;
-    for _ in 0..steps {
-        let g = sub(&x, target);
-        // Toward: the vertex minimising g . p; away: the weighted vertex maximising it.
-        let (mut s, mut v) = (0, first);
-        let (mut lo, mut hi) = (Real::INFINITY, Real::NEG_INFINITY);
-        for (i, (p, a)) in buf.iter().enumerate() {
-            let d = dot(&g, p);
-            if d < lo {
-                lo = d;
-                s = i;
+/// Least squares on the active columns: `z` minimising `|sum_i z_i cols[active_i] - target|`,
+/// by Cholesky of the Gram matrix; `false` when the active columns are (numerically)
+/// dependent.
+fn active_least_squares(
+    cols: &[([Real; 6], Real)],
+    active: &[usize],
+    target: &[Real; 6],
+    z: &mut [Real; DIM],
+) -> bool {
+    let m = active.len();
+    let mut l = [[0.0; DIM]; DIM];
+    for r in 0..m {
+        for c in 0..=r {
+            let mut v = dot(&cols[active[r]].0, &cols[active[c]].0);
+            for k in 0..c {
+                v -= l[r][k] * l[c][k];
             }
-            if *a > 0.0 && d > hi {
-                hi = d;
-                v = i;
+            if r == c {
+                let d = dot(&cols[active[r]].0, &cols[active[r]].0);
+                if v <= 1e-12 * d {
+                    return false;
+                }
+                l[r][r] = v.sqrt();
+            } else {
+                l[r][c] = v / l[c][c];
             }
         }
-        let gap = dot(&g, &x) - lo;
-        if gap <= 1e-14 || s == v {
-            break;
-        }
-        let d = sub(&buf[s].0, &buf[v].0);
-        let dd = dot(&d, &d);
-        if dd <= 0.0 {
-            break;
-        }
-        let gamma = (-dot(&g, &d) / dd).clamp(0.0, buf[v].1);
-        if gamma <= 0.0 {
-            break;
-        }
-        for (xk, dk) in x.iter_mut().zip(&d) {
-            *xk += gamma * dk;
-        }
-        buf[s].1 += gamma;
-        buf[v].1 -= gamma;
     }
-    let g = sub(&x, target);
-    dot(&g, &g).sqrt()
+    for r in 0..m {
+        let mut v = dot(&cols[active[r]].0, target);
+        for k in 0..r {
+            v -= l[r][k] * z[k];
+        }
+        z[r] = v / l[r][r];
+    }
+    for r in (0..m).rev() {
+        let mut v = z[r];
+        for k in r + 1..m {
+            v -= l[k][r] * z[k];
+        }
+        z[r] = v / l[r][r];
+    }
+    true
 }
 
+/// Distance from `target` to the cone `{ sum_j l_j cols_j : l >= 0 }` by Lawson and Hanson's
+/// NNLS; the weights are left in `cols[j].1`.
+fn cone_distance(cols: &mut [([Real; 6], Real)], target: &[Real; 6]) -> Real {
+    for c in cols.iter_mut() {
+        c.1 = 0.0;
+    }
+    let scale = cols
+        .iter()
+        .map(|c| dot(&c.0, &c.0))
+        .fold(0.0, Real::max)
+        .sqrt();
+    let mut active = [0usize; DIM];
+    let mut na = 0;
+    let mut r = *target;
+    let mut z = [0.0; DIM];
+    // Finite in exact arithmetic; the cap guards against rounding cycles.
+    'outer: for _ in 0..4 * cols.len() + 10 {
+        // The edge most aligned with the residual.
+        let mut best = (usize::MAX, 1e-13 * scale);
+        for (j, c) in cols.iter().enumerate() {
+            let g = dot(&c.0, &r);
+            if g > best.1 && !active[..na].contains(&j) {
+                best = (j, g);
+            }
+        }
+        if best.0 == usize::MAX || na == DIM {
+            break;
+        }
+        active[na] = best.0;
+        na += 1;
+        loop {
+            if !active_least_squares(cols, &active[..na], target, &mut z) {
+                // The new edge is dependent on the active ones (only by rounding: the residual
+                // is orthogonal to them): the residual is as small as these edges make it.
+                break 'outer;
+            }
+            if z[..na].iter().all(|&v| v > 0.0) {
+                for (i, &j) in active[..na].iter().enumerate() {
+                    cols[j].1 = z[i];
+                }
+                break;
+            }
+            // Step from the current weights toward z as far as they stay non-negative, and
+            // drop the edges whose weight reaches zero.
+            let mut alpha: Real = 1.0;
+            for (i, &j) in active[..na].iter().enumerate() {
+                if z[i] <= 0.0 {
+                    let l = cols[j].1;
+                    alpha = alpha.min(l / (l - z[i]));
+                }
+            }
+            let mut kept = 0;
+            for i in 0..na {
+                let j = active[i];
+                let l = cols[j].1 + alpha * (z[i] - cols[j].1);
+                if l > 1e-15 {
+                    cols[j].1 = l;
+                    active[kept] = j;
+                    kept += 1;
+                } else {
+                    cols[j].1 = 0.0;
+                }
+            }
+            na = kept;
+            if na == 0 {
+                break;
+            }
+        }
+        r = residual(cols, target);
+    }
+    let r = residual(cols, target);
+    dot(&r, &r).sqrt()
+}
+
+/// `target - sum_j l_j cols_j`.
+fn residual(cols: &[([Real; 6], Real)], target: &[Real; 6]) -> [Real; 6] {
+    let mut r = *target;
+    for (c, l) in cols {
+        if *l != 0.0 {
+            for k in 0..6 {
+                r[k] -= l * c[k];
+            }
+        }
+    }
+    r
+}
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -173,66 +232,139 @@ mod tests {
         }
     }
 
+    /// The distance from `target` to the cone of `cs`'s edge wrenches, and the weights.
+    fn cone(
+        cs: &[Contact],
+        ctx: &GraspContext,
+        target: [Real; 6],
+    ) -> (Real, Vec<([Real; 6], Real)>) {
+        let mut buf: Vec<([Real; 6], Real)> = Vec::new();
+        for c in cs {
+            let w = contact_wrenches(c, ctx);
+            buf.extend((0..EDGES).map(|j| (w.cone_edge(j, EDGES), 0.0)));
+        }
+        let d = cone_distance(&mut buf, &target);
+        (d, buf)
+    }
+
     #[test]
-    fn distances_by_hand() {
-        // The distance from the origin to the hull of the edge wrenches themselves.
-        let origin_distance = |cs: &[Contact], ctx: &GraspContext, buf: &mut Vec<_>| {
-            edge_points(cs, ctx, 1.0, buf);
-            nearest(buf, &[0.0; 6], 2000)
-        };
+    fn cone_distances_by_hand() {
         let ctx = GraspContext::new(Vec3::zeros(), 1.0);
-        let mut buf = Vec::new();
-        // Two contacts at the centre pushing along +x and +y (mu = 0.5): their 8 edge forces
-        // span a convex set whose nearest point to the origin is on the segment between the
-        // normals' directions pulled by friction: the edges (1, -0.5, 0) and (-0.5, 1, 0)
-        // bound it, and the nearest point of that segment is (0.25, 0.25, 0): distance
-        // sqrt(0.125).
-        let d = origin_distance(
-            &[
-                contact([0.0; 3], [1.0, 0.0, 0.0], 0.5),
-                contact([0.0; 3], [0.0, 1.0, 0.0], 0.5),
-            ],
-            &ctx,
-            &mut buf,
+        // Two pushes at the centre along +x and +y (mu = 0.5): the edges are (1, +-0.5, 0),
+        // (1, 0, +-0.5), (+-0.5, 1, 0), (0, 1, +-0.5), no torque. The nearest point to
+        // (-1, 0, 0) is its projection on the edge (-0.5, 1, 0), (-0.2, 0.4, 0): the residual
+        // (-0.8, -0.4, 0) makes no acute angle with any edge, distance sqrt(0.8).
+        let two = [
+            contact([0.0; 3], [1.0, 0.0, 0.0], 0.5),
+            contact([0.0; 3], [0.0, 1.0, 0.0], 0.5),
+        ];
+        let (d, w) = cone(&two, &ctx, [-1.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+        assert!((d - 0.8_f64.sqrt()).abs() < 1e-14, "{d}");
+        let x: [Real; 6] = std::array::from_fn(|k| w.iter().map(|(e, l)| l * e[k]).sum::<Real>());
+        assert!(
+            (x[0] + 0.2).abs() < 1e-14 && (x[1] - 0.4).abs() < 1e-14,
+            "{x:?}"
         );
-        assert!((d - 0.125_f64.sqrt()).abs() < 1e-6, "{d}");
-        // Three pushes 120 degrees apart in the xy plane, at the centre: forces balance in
-        // the plane but nothing resists z... still the origin is in the hull (the pyramids
-        // of the three cones contain their normals, which sum to zero): distance 0.
+        // Inside the cone: distance 0; a pure torque, which forces at the centre cannot
+        // make: the apex, distance 1.
+        assert!(cone(&two, &ctx, [0.6, 0.8, 0.0, 0.0, 0.0, 0.0]).0 < 1e-14);
+        assert!((cone(&two, &ctx, [0.0, 0.0, 0.0, 0.0, 0.0, 1.0]).0 - 1.0).abs() < 1e-14);
+        // Three pushes 120 degrees apart in the xy plane at the centre: the normals sum to
+        // zero, so the edges n - 0.5 z sum to -1.5 z: -z is in the cone (distance 0), and so
+        // is every force in the plane.
         let tri: Vec<Contact> = (0..3)
             .map(|k| {
                 let a = std::f64::consts::TAU * k as Real / 3.0;
                 contact([0.0; 3], [a.cos(), a.sin(), 0.0], 0.5)
             })
             .collect();
-        assert!(origin_distance(&tri, &ctx, &mut buf) < 1e-6);
-        // Moving the same contacts to the surface of a 2.5 cm sphere (pushing inward) keeps
-        // the forces balanced and adds no torque: still 0. All three on one side (normals
-        // within 30 degrees of -x): far from closure.
-        let sphere: Vec<Contact> = (0..3)
-            .map(|k| {
-                let a = std::f64::consts::TAU * k as Real / 3.0;
-                contact(
-                    [0.025 * a.cos(), 0.025 * a.sin(), 0.0],
-                    [-a.cos(), -a.sin(), 0.0],
-                    0.5,
-                )
-            })
-            .collect();
-        let ctx = GraspContext::new(Vec3::zeros(), 0.025);
-        assert!(origin_distance(&sphere, &ctx, &mut buf) < 1e-6);
-        let one_side: Vec<Contact> = (-1..=1)
-            .map(|k| {
-                let a = std::f64::consts::PI + 0.5 * k as Real;
-                contact(
-                    [0.025 * a.cos(), 0.025 * a.sin(), 0.0],
-                    [-a.cos(), -a.sin(), 0.0],
-                    0.5,
-                )
-            })
-            .collect();
-        let far = origin_distance(&one_side, &ctx, &mut buf);
-        assert!(far > 0.3, "{far}");
+        assert!(cone(&tri, &ctx, [0.0, 0.0, -1.0, 0.0, 0.0, 0.0]).0 < 1e-12);
+        assert!(cone(&tri, &ctx, [-0.6, 0.8, 0.0, 0.0, 0.0, 0.0]).0 < 1e-12);
+    }
+
+    /// The distance from `t` to the cone of `cols` by Clarabel (an independent solver).
+    fn socp_distance(cols: &[([Real; 6], Real)], t: &[Real; 6]) -> Real {
+        use clarabel::algebra::CscMatrix;
+        use clarabel::solver::{DefaultSolver, IPSolver, SupportedConeT};
+        let n = cols.len();
+        let (mut rows, mut cs, mut vals) = (vec![], vec![], vec![]);
+        // Rows 0..n: -l + z = 0, z >= 0. Row n: -s + z0 = 0; rows n+1..n+7: z = E l - t.
+        for j in 0..n {
+            rows.push(j);
+            cs.push(j);
+            vals.push(-1.0);
+        }
+        rows.push(n);
+        cs.push(n);
+        vals.push(-1.0);
+        for (j, (e, _)) in cols.iter().enumerate() {
+            for k in 0..6 {
+                rows.push(n + 1 + k);
+                cs.push(j);
+                vals.push(-e[k]);
+            }
+        }
+        let a = CscMatrix::new_from_triplets(n + 7, n + 1, rows, cs, vals);
+        let mut b = vec![0.0; n + 7];
+        for k in 0..6 {
+            b[n + 1 + k] = -t[k];
+        }
+        let mut q = vec![0.0; n + 1];
+        q[n] = 1.0;
+        let cones = [
+            SupportedConeT::NonnegativeConeT(n),
+            SupportedConeT::SecondOrderConeT(7),
+        ];
+        let settings = clarabel::solver::DefaultSettingsBuilder::default()
+            .verbose(false)
+            .build()
+            .unwrap();
+        let p = CscMatrix::zeros((n + 1, n + 1));
+        let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings).unwrap();
+        solver.solve();
+        solver.solution.x[n]
+    }
+
+    proptest::proptest! {
+        /// The optimality conditions of the nearest cone point (an independent certificate):
+        /// weights non-negative, no edge at an acute angle with the residual `r`, and every
+        /// weighted edge orthogonal to it.
+        #[test]
+        fn nnls_meets_its_optimality_conditions(
+            pts in proptest::collection::vec(proptest::array::uniform3(-1.0f64..1.0), 1..6),
+            task in proptest::array::uniform6(-1.0f64..1.0),
+            mu in 0.1f64..1.0,
+        ) {
+            let cs: Vec<Contact> = pts
+                .iter()
+                .map(|p| {
+                    let v = Vec3::new(p[0], p[1], p[2]).normalize() * 0.03;
+                    contact([v.x, v.y, v.z], [-v.x, -v.y, -v.z], mu)
+                })
+                .collect();
+            let ctx = GraspContext::new(Vec3::zeros(), 0.03);
+            let n = dot(&task, &task).sqrt();
+            proptest::prop_assume!(n > 1e-3);
+            let t: [Real; 6] = std::array::from_fn(|k| task[k] / n);
+            let (d, w) = cone(&cs, &ctx, t);
+            let r: [Real; 6] =
+                std::array::from_fn(|k| t[k] - w.iter().map(|(e, l)| l * e[k]).sum::<Real>());
+            proptest::prop_assert!((dot(&r, &r).sqrt() - d).abs() < 1e-12);
+            proptest::prop_assert!(d <= 1.0 + 1e-12);
+            // The same distance as an SOCP solved by Clarabel: min s, |E l - t| <= s, l >= 0.
+            proptest::prop_assert!((d - socp_distance(&w, &t)).abs() < 1e-6, "{d} vs {}", socp_distance(&w, &t));
+            // Targets near the cone can need huge weights on nearly dependent edges
+            // (friction torques about the centre), where rounding limits the residual.
+            if d < 1e-3 {
+                return Ok(());
+            }
+            for (e, l) in &w {
+                proptest::prop_assert!(*l >= 0.0);
+                let g = dot(e, &r);
+                proptest::prop_assert!(g <= 1e-9, "edge at an acute angle: {g}");
+                proptest::prop_assert!((l * g).abs() <= 1e-9, "complementarity: {l} {g}");
+            }
+        }
     }
 
     #[test]

@@ -34,11 +34,7 @@ pub fn edge_wrenches(contacts: &[Contact], ctx: &GraspContext, edges: usize) -> 
     for c in contacts {
         let w = contact_wrenches(c, ctx);
         for j in 0..edges {
-            let a = std::f64::consts::TAU * j as Real / edges as Real;
-            let (s, co) = a.sin_cos();
-            let base: [Real; 6] = std::array::from_fn(|k| {
-                w.normal[k] + w.mu * (co * w.tangent[0][k] + s * w.tangent[1][k])
-            });
+            let base = w.cone_edge(j, edges);
             if w.soft {
                 for sign in [1.0, -1.0] {
                     out.extend((0..6).map(|k| base[k] + sign * w.gamma * w.torsion[k]));
