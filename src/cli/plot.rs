@@ -145,22 +145,14 @@ fn run_series(db: &Database, run: &RunSummary) -> Result<FrontSeries> {
         .map(|i| if i < last.feasible { 0.0 } else { 1.0 })
         .collect();
     let ranks = graspswarm::db::record::pareto_ranks(&last.front, &cv);
-    // Objectives are stored minimised; show higher-is-better metrics with their own sign.
     let signs = natural_signs(&run.objectives);
-    let natural = |f: &Vec<f64>| -> Vec<f64> { f.iter().zip(&signs).map(|(v, s)| v * s).collect() };
-    let (mut front, mut dominated) = (Vec::new(), Vec::new());
-    for ((f, r), c) in last.front.iter().zip(&ranks).zip(&cv) {
-        if *r == 0 && *c <= 0.0 {
-            front.push(natural(f));
-        } else {
-            dominated.push(natural(f));
-        }
-    }
-    Ok(FrontSeries {
-        name: format!("run {}: {} seed {}", run.id, run.algorithm, run.seed),
-        front,
-        dominated,
-    })
+    Ok(FrontSeries::from_archive(
+        format!("run {}: {} seed {}", run.id, run.algorithm, run.seed),
+        &last.front,
+        &ranks,
+        &cv,
+        &signs,
+    ))
 }
 
 /// -1 for objectives that are negated higher-is-better metrics, else 1.

@@ -426,7 +426,7 @@ impl Problem for GraspProblem {
             }
             ContactMode::Close => {
                 if !self.close_fingers(&wrist, ws) {
-                    f.iter_mut().for_each(|v| *v = 1e3);
+                    f.iter_mut().for_each(|v| *v = UNDEFINED);
                     return (1.0, 0);
                 }
             }
@@ -480,7 +480,7 @@ impl Problem for GraspProblem {
                     f[k] = sign * val
                 }
                 (status, _) => {
-                    f[k] = 1e3;
+                    f[k] = UNDEFINED;
                     violation += 1e-4;
                     unresisted |= status == Status::Infeasible;
                 }
@@ -537,6 +537,11 @@ impl Problem for GraspProblem {
         changed
     }
 }
+
+/// The objective value of an infeasible grasp whose metric has no value (too few contacts,
+/// a task it cannot resist, fingers that could not close); such a grasp is compared by its
+/// violation only.
+pub const UNDEFINED: Real = 1e3;
 
 /// Set in a note of [`GraspProblem::evaluate_noted`] that lists the penetrating links.
 const NOTE_VALID: u64 = 1 << 63;

@@ -17,6 +17,46 @@ pub struct FrontSeries {
     pub dominated: Vec<Vec<f64>>,
 }
 
+impl FrontSeries {
+    /// Split an archive of minimised objective vectors into its non-dominated feasible points
+    /// (rank 0, violation 0) and the rest, each objective multiplied by its sign in `signs`
+    /// (-1 shows a negated higher-is-better metric with its own sign). Infeasible members
+    /// without a value for some objective (the planner's [`crate::grasp::UNDEFINED`]) are left
+    /// out: there is nothing to draw for them.
+    ///
+    /// ```
+    /// use graspswarm::plot::FrontSeries;
+    /// let pts = vec![vec![0.1, -2.0], vec![0.3, -1.0], vec![0.4, -3.0], vec![0.2, 1e3]];
+    /// let s = FrontSeries::from_archive("run".into(), &pts, &[0, 0, 1, 0], &[0.0, 0.0, 0.0, 1e-4], &[1.0, -1.0]);
+    /// assert_eq!(s.front, vec![vec![0.1, 2.0], vec![0.3, 1.0]]);
+    /// assert_eq!(s.dominated, vec![vec![0.4, 3.0]]);
+    /// ```
+    pub fn from_archive(
+        name: String,
+        points: &[Vec<f64>],
+        ranks: &[usize],
+        cv: &[f64],
+        signs: &[f64],
+    ) -> Self {
+        let (mut front, mut dominated) = (Vec::new(), Vec::new());
+        for ((f, r), c) in points.iter().zip(ranks).zip(cv) {
+            let natural = f.iter().zip(signs).map(|(v, s)| v * s).collect();
+            if *r == 0 && *c <= 0.0 {
+                front.push(natural);
+            } else if *c > 0.0 && f.contains(&crate::grasp::UNDEFINED) {
+                // No value to draw.
+            } else {
+                dominated.push(natural);
+            }
+        }
+        FrontSeries {
+            name,
+            front,
+            dominated,
+        }
+    }
+}
+
 /// A front figure.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FrontFigure {
