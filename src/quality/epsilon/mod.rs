@@ -610,7 +610,15 @@ pub(crate) fn search(ws: &[ContactWrenches], norm: Norm, p: &Search) -> (Real, V
         .enumerate()
         .map(|(i, u)| (support(ws, u, norm), i))
         .collect();
-    scored.sort_by(|a, b| a.0.total_cmp(&b.0));
+    // The best `descents` in order of value, ties by index (as a stable sort would order
+    // them), without sorting the rest.
+    let by_value = |a: &(Real, usize), b: &(Real, usize)| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1));
+    let keep = p.descents.clamp(1, scored.len());
+    if keep < scored.len() {
+        scored.select_nth_unstable_by(keep - 1, by_value);
+        scored.truncate(keep);
+    }
+    scored.sort_unstable_by(by_value);
     if scored[0].0 <= 0.0 {
         return (0.0, dirs[scored[0].1]);
     }
