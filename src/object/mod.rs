@@ -367,6 +367,9 @@ impl Object {
                 if bound > max_gap {
                     return far(bound, &c.translation.vector, &com);
                 }
+                if let Shape::Sphere { radius } = self.shape {
+                    return box_ball(&c, half_extents, &com, radius);
+                }
                 self.parry_clearance(g, link, max_gap, &Vec3::zeros(), &Vec3::zeros())
             }
         }
@@ -532,6 +535,38 @@ impl Object {
                 }
             }
         }
+    }
+}
+
+/// Exact clearance between a box (`pose`, half extents `h`) and a ball (centre `o`,
+/// radius `r`): the box point nearest the centre, or, with the centre inside the box, the
+/// nearest face (the gap then minus the centre's depth below it).
+fn box_ball(pose: &Iso3, h: &Vec3, o: &Vec3, r: Real) -> Clearance {
+    let l = pose.inverse_transform_point(&Point3::from(*o)).coords;
+    let q = l.zip_map(h, |x, e| x.clamp(-e, e));
+    let d = (l - q).norm();
+    if d > 0.0 {
+        let on_geometry = pose.transform_point(&Point3::from(q)).coords;
+        let normal = (on_geometry - o) / d;
+        return Clearance {
+            gap: d - r,
+            on_geometry,
+            on_object: o + normal * r,
+            normal,
+        };
+    }
+    let depth = |k: usize| h[k] - l[k].abs();
+    let k = (0..3).fold(0, |b, k| if depth(k) < depth(b) { k } else { b });
+    let mut face = l;
+    face[k] = if l[k] >= 0.0 { h[k] } else { -h[k] };
+    let mut n = Vec3::zeros();
+    n[k] = if l[k] >= 0.0 { 1.0 } else { -1.0 };
+    let normal = pose.rotation * n;
+    Clearance {
+        gap: -depth(k) - r,
+        on_geometry: pose.transform_point(&Point3::from(face)).coords,
+        on_object: o + normal * r,
+        normal,
     }
 }
 
@@ -853,6 +888,74 @@ mod tests {
             radius: 0.01,
         };
         assert!(s.clearance(&far, &Iso3::identity(), 0.01).gap > 0.9);
+    }
+
+    #[test]
+    fn box_ball_clearance_agrees_with_parry() {
+        let s = Object::builtin("sphere")
+            .unwrap()
+            .with_pose(Iso3::translation(0.01, -0.02, 0.03));
+        let mut seed = 11u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let mut checked = 0;
+        for _ in 0..300 {
+            let pose = Iso3::from_parts(
+                na::Translation3::new(
+                    0.01 + 0.12 * rnd(),
+                    -0.02 + 0.12 * rnd(),
+                    0.03 + 0.12 * rnd(),
+                ),
+                crate::math::rpy(6.0 * rnd(), 6.0 * rnd(), 6.0 * rnd()),
+            );
+            let half_extents = Vec3::new(
+                0.005 + 0.04 * (rnd() + 0.5),
+                0.005 + 0.04 * (rnd() + 0.5),
+                0.004,
+            );
+            let b = Geometry::Box {
+                pose: Iso3::identity(),
+                half_extents,
+            };
+            let c = s.clearance(&b, &pose, 1.0);
+            let p = s.parry_clearance(&b, &pose, 1.0, &Vec3::zeros(), &Vec3::zeros());
+            if c.gap > -0.004 {
+                // parry's contact (GJK/EPA) is exact for a ball and a box.
+                assert!(
+                    (c.gap - p.gap).abs() < 1e-9,
+                    "analytic {} parry {}",
+                    c.gap,
+                    p.gap
+                );
+                if c.gap.abs() > 1e-6 {
+                    assert!(
+                        (c.normal - p.normal).norm() < 1e-6,
+                        "{} vs {}",
+                        c.normal,
+                        p.normal
+                    );
+                }
+                checked += 1;
+            }
+            // The reported points agree with the gap (centre outside the box).
+            if c.gap > -0.025 {
+                assert!(((c.on_geometry - c.on_object).dot(&c.normal) - c.gap).abs() < 1e-12);
+            }
+        }
+        assert!(checked > 100, "{checked}");
+        // The ball's centre inside a box, 3 mm below its top face: the gap is minus the
+        // ball's radius and those 3 mm.
+        let b = Geometry::Box {
+            pose: Iso3::identity(),
+            half_extents: Vec3::new(0.05, 0.05, 0.01),
+        };
+        let c = s.clearance(&b, &Iso3::translation(0.01, -0.02, 0.023), 1.0);
+        assert!((c.gap + 0.025 + 0.003).abs() < 1e-12, "{}", c.gap);
+        assert!((c.normal - Vec3::z()).norm() < 1e-12, "{}", c.normal);
     }
 
     #[test]
