@@ -166,23 +166,44 @@ impl Hand {
     /// Recompute one finger's frames only, given the palm frame already in `out`.
     pub fn forward_finger_unchecked(&self, finger: usize, dofs: &[Real], out: &mut HandFrames) {
         let f = &self.fingers[finger];
+        let range = f.first_joint..f.first_joint + f.joints.len();
         let mut t = out.palm * f.base;
-        for (k, j) in f.joints.iter().enumerate() {
-            let idx = f.first_joint + k;
+        // One slice per output, so the loop indexes nothing.
+        for (((((j, value), axis_out), origin_out), link), twist) in f
+            .joints
+            .iter()
+            .zip(&mut out.joint_values[range.clone()])
+            .zip(&mut out.axes[range.clone()])
+            .zip(&mut out.origins[range.clone()])
+            .zip(&mut out.links[range.clone()])
+            .zip(&self.half_twist[range])
+        {
             let q = j.drive.offset + j.drive.ratio * dofs[j.drive.dof];
             // The frame in which the joint rotates, before its rotation.
             let (axis, origin) = match &j.frame {
-                JointFrame::Dh { .. } => (t.rotation * Vec3::z(), t.translation.vector),
+                JointFrame::Dh { .. } => {
+                    // The rotated z axis, from the quaternion (w, x, y, z) directly.
+                    let r = t.rotation.quaternion();
+                    let (w, x, y, z) = (r.w, r.i, r.j, r.k);
+                    (
+                        Vec3::new(
+                            2.0 * (x * z + w * y),
+                            2.0 * (y * z - w * x),
+                            1.0 - 2.0 * (x * x + y * y),
+                        ),
+                        t.translation.vector,
+                    )
+                }
                 JointFrame::Axis { origin, axis } => {
                     let pre = t * origin;
                     (pre.rotation * axis.into_inner(), pre.translation.vector)
                 }
             };
-            t *= joint_transform_fast(&j.frame, q, self.half_twist(idx));
-            out.joint_values[idx] = q;
-            out.axes[idx] = axis;
-            out.origins[idx] = origin;
-            out.links[idx] = t;
+            t *= joint_transform_fast(&j.frame, q, *twist);
+            *value = q;
+            *axis_out = axis;
+            *origin_out = origin;
+            *link = t;
         }
         out.tips[finger] = TipFrame {
             point: t.transform_point(&Point3::from(f.tip.point)).coords,

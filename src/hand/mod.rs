@@ -222,10 +222,6 @@ impl Hand {
     pub fn joints(&self) -> impl Iterator<Item = &Joint> {
         self.fingers.iter().flat_map(|f| f.joints.iter())
     }
-    /// `(cos, sin)` of half the DH twist of flat joint `i` (1, 0 for axis joints).
-    pub(crate) fn half_twist(&self, i: usize) -> (Real, Real) {
-        self.half_twist[i]
-    }
     /// Index of the driven variable called `name`.
     pub fn dof_index(&self, name: &str) -> Option<usize> {
         self.dofs.iter().position(|d| d.name == name)
