@@ -381,3 +381,52 @@ fn quality_linearised_epsilon_with_qhull() {
         "linearised {lin} <= exact {exact}"
     );
 }
+
+#[test]
+fn plan_without_a_feasible_grasp_says_why() {
+    let plan = |extra: &[&str]| {
+        let mut args = vec![
+            "plan",
+            "--object",
+            "cube",
+            "--no-db",
+            "--quiet",
+            "--iterations",
+            "1",
+        ];
+        args.extend_from_slice(extra);
+        let (code, out, err) = run(&args);
+        assert_eq!(code, 0, "{err}");
+        out
+    };
+    // Two particles, one iteration: a single fingertip touches.
+    let out = plan(&["--particles", "2", "--seed", "3"]);
+    assert!(out.contains("(0 feasible)"), "{out}");
+    assert!(out.contains("no feasible grasp: the least infeasible is shown (1 fingertip contacts, at least 3 needed;"), "{out}");
+    // Four particles: three fingertips on one side, which cannot hold the cube's weight in
+    // every direction, and a link in the way.
+    let out = plan(&["--particles", "4", "--seed", "1"]);
+    assert!(
+        out.contains("mngf infeasible: some task wrench cannot be resisted"),
+        "{out}"
+    );
+    assert!(
+        out.contains("a link other than a fingertip touches or penetrates"),
+        "{out}"
+    );
+    // A run with feasible grasps says nothing of the kind.
+    let (code, out, _) = run(&[
+        "plan",
+        "--no-db",
+        "--quiet",
+        "--iterations",
+        "5",
+        "--particles",
+        "30",
+    ]);
+    assert_eq!(code, 0);
+    assert!(
+        !out.contains("(0 feasible)") && !out.contains("no feasible grasp"),
+        "{out}"
+    );
+}

@@ -451,6 +451,13 @@ pub fn run(args: PlanArgs) -> Result<()> {
                 g.fingers.join(",")
             );
         }
+        if let (0, Some(g)) = (feasible, records.first()) {
+            outln!(
+                out,
+                "no feasible grasp: the least infeasible is shown ({}); try other seeds (--seed) or approaches (--approach)",
+                infeasible_reason(g, &objectives, problem.settings().min_contacts)
+            );
+        }
         if let (Some(s), Some(run)) = (stored, run_id) {
             outln!(
                 out,
@@ -503,4 +510,34 @@ fn archive_records(problem: &GraspProblem, archive: &[Solution]) -> Vec<GraspRec
             .then_with(|| a.objectives[0].total_cmp(&b.objectives[0]))
     });
     records
+}
+
+/// Why an archive grasp is infeasible, in words.
+fn infeasible_reason(g: &GraspRecord, objectives: &[String], min_contacts: usize) -> String {
+    let n = g.quality_input.contacts.len();
+    let mut why = Vec::new();
+    if n < min_contacts {
+        why.push(format!(
+            "{n} fingertip contacts, at least {min_contacts} needed"
+        ));
+    }
+    for o in objectives {
+        if let Some(m) = g
+            .metrics
+            .iter()
+            .find(|m| &m.metric == o && m.value.is_none())
+        {
+            why.push(if o == "mngf" && m.status == "infeasible" {
+                "mngf infeasible: some task wrench cannot be resisted, the contacts are on too few sides of the object".into()
+            } else {
+                format!("{o} {}", m.status.replace('_', " "))
+            });
+        }
+    }
+    // Undefined objectives and missing contacts cost less than a link contact (1e-3 each)
+    // or a penetration of a millimetre.
+    if n >= min_contacts && (why.is_empty() || g.violation >= 1e-3) {
+        why.push("a link other than a fingertip touches or penetrates the object".into());
+    }
+    why.join("; ")
 }
