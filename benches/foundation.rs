@@ -87,6 +87,24 @@ fn benches(c: &mut Criterion) {
                 .unwrap()
         })
     });
+    // The barrel: its capsule distances are minimisations along each capsule's axis.
+    let barrel = Object::builtin("barrel").unwrap().with_pose(at);
+    c.bench_function("close/five_fingers_barrel", |b| {
+        b.iter(|| {
+            d.copy_from_slice(&zero);
+            closer
+                .close_all(
+                    &hand,
+                    &mut d,
+                    &Iso3::identity(),
+                    black_box(&barrel),
+                    &opts,
+                    &mut frames,
+                    &mut out,
+                )
+                .unwrap()
+        })
+    });
     c.bench_function("close/five_fingers_mesh_2000_triangles", |b| {
         b.iter(|| {
             d.copy_from_slice(&zero);

@@ -1,6 +1,7 @@
 //! Criterion benches for the quality metrics' speed targets: stability for 5 contacts
 //! (<= 200 ns), mngf with one task wrench (<= 100 us) and with gravity6 (<= 300 us), on five
-//! hard contacts spread over a sphere.
+//! hard contacts spread over a sphere; the planner's task-cone distance (the graded violation
+//! of grasps that cannot resist their task wrenches).
 
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
@@ -25,6 +26,25 @@ fn benches(c: &mut Criterion) {
     });
     c.bench_function("mngf/5_hard_contacts_gravity6", |b| {
         b.iter(|| Mngf.evaluate(black_box(&contacts), &ctx))
+    });
+    // The planner's grading of grasps that cannot resist their tasks: six cone distances.
+    let one_side: Vec<_> = contacts
+        .iter()
+        .map(|c| graspswarm::contact::Contact {
+            point: Vec3::new(c.point.x.abs(), c.point.y, c.point.z),
+            normal: Vec3::new(-c.normal.x.abs(), c.normal.y, c.normal.z),
+            ..*c
+        })
+        .collect();
+    let mut buf = Vec::new();
+    c.bench_function("hull_distance/5_one_sided_contacts_gravity6", |b| {
+        b.iter(|| {
+            graspswarm::quality::hull_distance::task_cone_distance(
+                black_box(&one_side),
+                &ctx,
+                &mut buf,
+            )
+        })
     });
 }
 
