@@ -307,6 +307,18 @@ impl Object {
     /// normal, in the world.
     pub fn query(&self, p: &Vec3) -> SurfacePoint {
         let t = &self.pose.translation.vector;
+        if let Shape::Sphere { radius } = self.shape {
+            // Rotation-invariant: no need to rotate into the object frame and back (the same
+            // numbers as doing so with the identity rotation).
+            let d = p - t;
+            let l = d.norm();
+            let n = if l > 1e-300 { d / l } else { self.rot * Vec3::z() };
+            return SurfacePoint {
+                distance: l - radius,
+                point: n * radius + t,
+                normal: n,
+            };
+        }
         let local = self.rot.tr_mul(&(p - t));
         let s = self.shape.query(&local);
         SurfacePoint {
