@@ -71,56 +71,30 @@ fn benches(c: &mut Criterion) {
     });
     let zero = hand.zero_pose().dofs;
     let mut d = zero.clone();
-    c.bench_function("close/five_fingers_sphere", |b| {
-        b.iter(|| {
-            d.copy_from_slice(&zero);
-            closer
-                .close_all(
-                    &hand,
-                    &mut d,
-                    &Iso3::identity(),
-                    black_box(&sphere),
-                    &opts,
-                    &mut frames,
-                    &mut out,
-                )
-                .unwrap()
-        })
-    });
-    // The barrel: its capsule distances are minimisations along each capsule's axis.
+    // The barrel's capsule distances are minimisations along each capsule's axis.
     let barrel = Object::builtin("barrel").unwrap().with_pose(at);
-    c.bench_function("close/five_fingers_barrel", |b| {
-        b.iter(|| {
-            d.copy_from_slice(&zero);
-            closer
-                .close_all(
-                    &hand,
-                    &mut d,
-                    &Iso3::identity(),
-                    black_box(&barrel),
-                    &opts,
-                    &mut frames,
-                    &mut out,
-                )
-                .unwrap()
-        })
-    });
-    c.bench_function("close/five_fingers_mesh_2000_triangles", |b| {
-        b.iter(|| {
-            d.copy_from_slice(&zero);
-            closer
-                .close_all(
-                    &hand,
-                    &mut d,
-                    &Iso3::identity(),
-                    black_box(&apple),
-                    &opts,
-                    &mut frames,
-                    &mut out,
-                )
-                .unwrap()
-        })
-    });
+    for (name, object) in [
+        ("sphere", &sphere),
+        ("barrel", &barrel),
+        ("mesh_2000_triangles", &apple),
+    ] {
+        c.bench_function(&format!("close/five_fingers_{name}"), |b| {
+            b.iter(|| {
+                d.copy_from_slice(&zero);
+                closer
+                    .close_all(
+                        &hand,
+                        &mut d,
+                        &Iso3::identity(),
+                        black_box(object),
+                        &opts,
+                        &mut frames,
+                        &mut out,
+                    )
+                    .unwrap()
+            })
+        });
+    }
 }
 
 criterion_group!(foundation, benches);

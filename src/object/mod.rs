@@ -312,7 +312,11 @@ impl Object {
             // numbers as doing so with the identity rotation).
             let d = p - t;
             let l = d.norm();
-            let n = if l > 1e-300 { d / l } else { self.rot * Vec3::z() };
+            let n = if l > 1e-300 {
+                d / l
+            } else {
+                self.rot * Vec3::z()
+            };
             return SurfacePoint {
                 distance: l - radius,
                 point: n * radius + t,
@@ -795,17 +799,21 @@ mod tests {
         Object::new("cube-mesh", Shape::Mesh(Arc::new(m))).unwrap()
     }
 
-    #[test]
-    fn mesh_clearance_agrees_with_the_analytic_cube() {
-        let mesh = cube_mesh();
-        let cube = Object::builtin("cube").unwrap();
-        let mut seed = 7u64;
-        let mut rnd = || {
+    /// A reproducible stream of numbers uniform in [-0.5, 0.5) (a 64-bit LCG).
+    fn uniform(mut seed: u64) -> impl FnMut() -> f64 {
+        move || {
             seed = seed
                 .wrapping_mul(6364136223846793005)
                 .wrapping_add(1442695040888963407);
             (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        }
+    }
+
+    #[test]
+    fn mesh_clearance_agrees_with_the_analytic_cube() {
+        let mesh = cube_mesh();
+        let cube = Object::builtin("cube").unwrap();
+        let mut rnd = uniform(7);
         let mut checked = 0;
         for _ in 0..300 {
             let a = Vec3::new(rnd(), rnd(), rnd()) * 0.16;
@@ -907,13 +915,7 @@ mod tests {
         let s = Object::builtin("sphere")
             .unwrap()
             .with_pose(Iso3::translation(0.01, -0.02, 0.03));
-        let mut seed = 11u64;
-        let mut rnd = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut rnd = uniform(11);
         let mut checked = 0;
         for _ in 0..300 {
             let pose = Iso3::from_parts(
