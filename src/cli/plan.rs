@@ -534,9 +534,8 @@ fn infeasible_reason(g: &GraspRecord, objectives: &[String], min_contacts: usize
             });
         }
     }
-    // Undefined objectives and missing contacts cost less than a link contact (1e-3 each)
-    // or a penetration of a millimetre.
-    if n >= min_contacts && (why.is_empty() || g.violation >= 1e-3) {
+    // Undefined objectives cost less than a link contact or a penetration of a millimetre.
+    if n >= min_contacts && (why.is_empty() || g.violation >= graspswarm::grasp::LINK_CONTACT) {
         why.push("a link other than a fingertip touches or penetrates the object".into());
     }
     why.join("; ")

@@ -407,7 +407,7 @@ impl Problem for GraspProblem {
             closer: Closer::new(&self.hand),
             dofs: vec![0.0; self.hand.dof_count()],
             outcomes: vec![CloseOutcome::Fixed; self.hand.fingers().len()],
-            hull: Vec::with_capacity(4 * self.hand.fingers().len() + 1),
+            hull: Vec::with_capacity(4 * self.hand.fingers().len()),
         }
     }
     fn evaluate(&self, x: &[Real], f: &mut [Real], ws: &mut Workspace) -> Real {
@@ -441,7 +441,7 @@ impl Problem for GraspProblem {
         };
         let r = &ws.report;
         let mut violation = r.penetrations.iter().map(|h| -h.gap).sum::<Real>();
-        violation += 1e-3 * r.link_contacts.len() as Real;
+        violation += LINK_CONTACT * r.link_contacts.len() as Real;
         let have = r.contacts.len();
         if have < self.settings.min_contacts {
             // The gaps of the fingertips nearest to touching: repeatedly take the smallest
@@ -542,6 +542,10 @@ impl Problem for GraspProblem {
 /// a task it cannot resist, fingers that could not close); such a grasp is compared by its
 /// violation only.
 pub const UNDEFINED: Real = 1e3;
+
+/// The violation a touching link other than a fingertip adds (m): more than undefined
+/// objectives and the grading together.
+pub const LINK_CONTACT: Real = 1e-3;
 
 /// Set in a note of [`GraspProblem::evaluate_noted`] that lists the penetrating links.
 const NOTE_VALID: u64 = 1 << 63;

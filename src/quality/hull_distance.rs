@@ -67,11 +67,7 @@ pub fn task_cone_distance(
     if contacts.is_empty() {
         return 1.0;
     }
-    buf.clear();
-    for c in contacts {
-        let w = contact_wrenches(c, ctx);
-        buf.extend((0..EDGES).map(|j| (w.cone_edge(j, EDGES), 0.0)));
-    }
+    edge_columns(contacts, ctx, buf);
     let mut sum = 0.0;
     for w in &ctx.tasks {
         let norm = dot(w, w).sqrt();
@@ -82,6 +78,15 @@ pub fn task_cone_distance(
         sum += cone_distance(buf, &target).min(1.0);
     }
     sum / ctx.tasks.len() as Real
+}
+
+/// Every contact's 4 edge wrenches into `buf`, as columns with zero weights.
+fn edge_columns(contacts: &[Contact], ctx: &GraspContext, buf: &mut Vec<([Real; 6], Real)>) {
+    buf.clear();
+    for c in contacts {
+        let w = contact_wrenches(c, ctx);
+        buf.extend((0..EDGES).map(|j| (w.cone_edge(j, EDGES), 0.0)));
+    }
 }
 
 /// Least squares on the active columns: `z` minimising `|sum_i z_i cols[active_i] - target|`,
@@ -238,11 +243,8 @@ mod tests {
         ctx: &GraspContext,
         target: [Real; 6],
     ) -> (Real, Vec<([Real; 6], Real)>) {
-        let mut buf: Vec<([Real; 6], Real)> = Vec::new();
-        for c in cs {
-            let w = contact_wrenches(c, ctx);
-            buf.extend((0..EDGES).map(|j| (w.cone_edge(j, EDGES), 0.0)));
-        }
+        let mut buf = Vec::new();
+        edge_columns(cs, ctx, &mut buf);
         let d = cone_distance(&mut buf, &target);
         (d, buf)
     }
