@@ -105,6 +105,164 @@ pub fn detect_contacts(
     r
 }
 
+/// What detection finds for one finger (see [`detect_finger_into`]).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct FingerReport {
+    /// The fingertip pad's gap (m).
+    pub tip_gap: Real,
+    /// The pad's contact, when it touches.
+    pub contact: Option<Contact>,
+    /// The pad's penetration, when it is deeper than the tolerance.
+    pub tip_penetration: Option<LinkHit>,
+    /// The finger's links (not its pad) deeper than the tolerance.
+    pub penetrations: Vec<LinkHit>,
+    /// The finger's links touching the surface within the tolerance.
+    pub link_contacts: Vec<LinkHit>,
+}
+
+/// The pad of finger `fi`: its gap, its contact or its penetration.
+fn detect_tip(
+    hand: &Hand,
+    frames: &HandFrames,
+    object: &Object,
+    opts: &ContactOptions,
+    fi: usize,
+) -> (Real, Option<Contact>, Option<LinkHit>) {
+    let tol = opts.tolerance;
+    let tip = frames.fingertips()[fi];
+    let s = object.query(&tip.point);
+    let gap = s.distance - hand.fingers()[fi].tip.radius;
+    if gap < -tol {
+        let hit = LinkHit {
+            link: LinkId::Fingertip { finger: fi },
+            gap,
+        };
+        (gap, None, Some(hit))
+    } else if gap <= tol {
+        let c = Contact {
+            point: s.point,
+            normal: -s.normal,
+            mu: object.friction(),
+            finger: fi,
+            model: opts.model,
+            gap,
+        };
+        (gap, Some(c), None)
+    } else {
+        (gap, None, None)
+    }
+}
+
+/// The links of finger `fi` (whose pad has gap `gap`): penetrations and touches pushed in
+/// joint order.
+fn detect_links(
+    hand: &Hand,
+    frames: &HandFrames,
+    object: &Object,
+    opts: &ContactOptions,
+    (fi, gap): (usize, Real),
+    penetrations: &mut Vec<LinkHit>,
+    link_contacts: &mut Vec<LinkHit>,
+) {
+    let tol = opts.tolerance;
+    let finger = &hand.fingers()[fi];
+    let tip = frames.fingertips()[fi];
+    let tip_touch = gap.abs() <= tol;
+    for (k, joint) in finger.joints.iter().enumerate() {
+        let frame = &frames.links()[finger.first_joint() + k];
+        for g in &joint.geometry {
+            let c = object.clearance(g, frame, tol);
+            if c.gap > tol {
+                continue;
+            }
+            let link = LinkId::Link {
+                finger: fi,
+                joint: k,
+            };
+            let near_tip = (c.on_geometry - tip.point).norm() <= finger.tip.radius + tol;
+            if c.gap < -tol {
+                // The pad's own penetration is already reported as the fingertip's.
+                if !(near_tip && gap < -tol) {
+                    penetrations.push(LinkHit { link, gap: c.gap });
+                }
+            } else if !(near_tip && tip_touch) {
+                link_contacts.push(LinkHit { link, gap: c.gap });
+            }
+        }
+    }
+}
+
+/// The palm: penetrations and touches pushed.
+pub fn detect_palm_into(
+    hand: &Hand,
+    frames: &HandFrames,
+    object: &Object,
+    opts: &ContactOptions,
+    penetrations: &mut Vec<LinkHit>,
+    link_contacts: &mut Vec<LinkHit>,
+) {
+    let tol = opts.tolerance;
+    for g in hand.palm_geometry() {
+        let c = object.clearance(g, frames.palm(), tol);
+        let hit = LinkHit {
+            link: LinkId::Palm,
+            gap: c.gap,
+        };
+        if c.gap < -tol {
+            penetrations.push(hit);
+        } else if c.gap <= tol {
+            link_contacts.push(hit);
+        }
+    }
+}
+
+/// One finger's pad and links, into a reused report (what [`detect_contacts_into`] finds for
+/// that finger; see [`ContactReport::assemble`]).
+pub fn detect_finger_into(
+    hand: &Hand,
+    frames: &HandFrames,
+    object: &Object,
+    opts: &ContactOptions,
+    fi: usize,
+    out: &mut FingerReport,
+) {
+    (out.tip_gap, out.contact, out.tip_penetration) = detect_tip(hand, frames, object, opts, fi);
+    out.penetrations.clear();
+    out.link_contacts.clear();
+    detect_links(
+        hand,
+        frames,
+        object,
+        opts,
+        (fi, out.tip_gap),
+        &mut out.penetrations,
+        &mut out.link_contacts,
+    );
+}
+
+impl ContactReport {
+    /// The report of the whole hand from its fingers' and the palm's, in the order
+    /// [`detect_contacts_into`] gives (pads' penetrations first, then the links' by finger,
+    /// then the palm's).
+    pub fn assemble(&mut self, fingers: &[FingerReport], palm: &[LinkHit], palm_touch: &[LinkHit]) {
+        self.contacts.clear();
+        self.fingertip_gaps.clear();
+        self.penetrations.clear();
+        self.link_contacts.clear();
+        for f in fingers {
+            self.fingertip_gaps.push(f.tip_gap);
+            self.contacts.extend(f.contact);
+            self.penetrations.extend(f.tip_penetration);
+        }
+        for f in fingers {
+            self.penetrations.extend_from_slice(&f.penetrations);
+            self.link_contacts.extend_from_slice(&f.link_contacts);
+        }
+        self.penetrations.extend_from_slice(palm);
+        self.link_contacts.extend_from_slice(palm_touch);
+    }
+}
+
 /// Fingertips only: fill `contacts`, `fingertip_gaps` and the fingertip entries of
 /// `penetrations` (links are not examined). This is the paper's contact model and the fast
 /// path of a swarm evaluation.
@@ -119,27 +277,11 @@ pub fn detect_fingertips_into(
     out.fingertip_gaps.clear();
     out.penetrations.clear();
     out.link_contacts.clear();
-    let tol = opts.tolerance;
-    for (fi, finger) in hand.fingers().iter().enumerate() {
-        let tip = frames.fingertips()[fi];
-        let s = object.query(&tip.point);
-        let gap = s.distance - finger.tip.radius;
+    for fi in 0..hand.fingers().len() {
+        let (gap, contact, hit) = detect_tip(hand, frames, object, opts, fi);
         out.fingertip_gaps.push(gap);
-        if gap < -tol {
-            out.penetrations.push(LinkHit {
-                link: LinkId::Fingertip { finger: fi },
-                gap,
-            });
-        } else if gap <= tol {
-            out.contacts.push(Contact {
-                point: s.point,
-                normal: -s.normal,
-                mu: object.friction(),
-                finger: fi,
-                model: opts.model,
-                gap,
-            });
-        }
+        out.contacts.extend(contact);
+        out.penetrations.extend(hit);
     }
 }
 
@@ -152,46 +294,24 @@ pub fn detect_contacts_into(
     out: &mut ContactReport,
 ) {
     detect_fingertips_into(hand, frames, object, opts, out);
-    let tol = opts.tolerance;
-    for (fi, finger) in hand.fingers().iter().enumerate() {
-        let tip = frames.fingertips()[fi];
+    for fi in 0..hand.fingers().len() {
         let gap = out.fingertip_gaps[fi];
-        let tip_touch = gap.abs() <= tol;
-        for (k, joint) in finger.joints.iter().enumerate() {
-            let frame = &frames.links()[finger.first_joint() + k];
-            for g in &joint.geometry {
-                let c = object.clearance(g, frame, tol);
-                if c.gap > tol {
-                    continue;
-                }
-                let link = LinkId::Link {
-                    finger: fi,
-                    joint: k,
-                };
-                let near_tip = (c.on_geometry - tip.point).norm() <= finger.tip.radius + tol;
-                if c.gap < -tol {
-                    // The pad's own penetration is already reported as the fingertip's.
-                    if !(near_tip && gap < -tol) {
-                        out.penetrations.push(LinkHit { link, gap: c.gap });
-                    }
-                } else if !(near_tip && tip_touch) {
-                    out.link_contacts.push(LinkHit { link, gap: c.gap });
-                }
-            }
-        }
+        detect_links(
+            hand,
+            frames,
+            object,
+            opts,
+            (fi, gap),
+            &mut out.penetrations,
+            &mut out.link_contacts,
+        );
     }
-    for g in hand.palm_geometry() {
-        let c = object.clearance(g, frames.palm(), tol);
-        if c.gap < -tol {
-            out.penetrations.push(LinkHit {
-                link: LinkId::Palm,
-                gap: c.gap,
-            });
-        } else if c.gap <= tol {
-            out.link_contacts.push(LinkHit {
-                link: LinkId::Palm,
-                gap: c.gap,
-            });
-        }
-    }
+    detect_palm_into(
+        hand,
+        frames,
+        object,
+        opts,
+        &mut out.penetrations,
+        &mut out.link_contacts,
+    );
 }

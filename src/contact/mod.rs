@@ -38,8 +38,8 @@ mod detect;
 
 pub use close::{CloseOutcome, Closer, ClosingOptions};
 pub use detect::{
-    detect_contacts, detect_contacts_into, detect_fingertips_into, ContactOptions, ContactReport,
-    LinkHit, LinkId,
+    detect_contacts, detect_contacts_into, detect_finger_into, detect_fingertips_into,
+    detect_palm_into, ContactOptions, ContactReport, FingerReport, LinkHit, LinkId,
 };
 
 use crate::math::{Real, Vec3};

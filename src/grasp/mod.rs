@@ -25,8 +25,8 @@
 //! ([`crate::quality::hull_distance`]), so the swarm is led toward feasible grasps.
 
 use crate::contact::{
-    detect_contacts_into, CloseOutcome, Closer, ClosingOptions, Contact, ContactOptions,
-    ContactReport,
+    detect_contacts_into, detect_finger_into, detect_palm_into, CloseOutcome, Closer,
+    ClosingOptions, Contact, ContactOptions, ContactReport, FingerReport, LinkHit,
 };
 use crate::hand::{Hand, HandFrames};
 use crate::math::{Iso3, Real, Rot3, UnitVec3, Vec3};
@@ -126,6 +126,21 @@ pub struct Workspace {
     dofs: Vec<Real>,
     outcomes: Vec<CloseOutcome>,
     hull: Vec<([Real; 6], Real)>,
+    posed: Posed,
+}
+
+/// What the workspace's frames hold in `paper` mode, finger by finger, so that an
+/// evaluation recomputes only the fingers whose variables changed since the last one (after
+/// a regeneration, the redrawn fingers). The report assembled from it is the one detection
+/// of the whole hand gives.
+struct Posed {
+    /// The frames and the reports below are those of `dofs` and `wrist`.
+    valid: bool,
+    dofs: Vec<Real>,
+    wrist: Iso3,
+    fingers: Vec<FingerReport>,
+    palm: Vec<LinkHit>,
+    palm_touch: Vec<LinkHit>,
 }
 
 /// Everything about one evaluated decision vector.
@@ -408,6 +423,14 @@ impl Problem for GraspProblem {
             dofs: vec![0.0; self.hand.dof_count()],
             outcomes: vec![CloseOutcome::Fixed; self.hand.fingers().len()],
             hull: Vec::with_capacity(4 * self.hand.fingers().len()),
+            posed: Posed {
+                valid: false,
+                dofs: vec![0.0; self.hand.dof_count()],
+                wrist: Iso3::identity(),
+                fingers: vec![FingerReport::default(); self.hand.fingers().len()],
+                palm: Vec::new(),
+                palm_touch: Vec::new(),
+            },
         }
     }
     fn evaluate(&self, x: &[Real], f: &mut [Real], ws: &mut Workspace) -> Real {
@@ -420,18 +443,16 @@ impl Problem for GraspProblem {
         let wrist = self.decode_wrist(x);
         let copts = self.contact_options();
         match self.settings.contacts {
-            ContactMode::Paper => {
-                self.hand
-                    .forward_unchecked(&ws.dofs, &wrist, &mut ws.frames);
-            }
+            ContactMode::Paper => self.pose_paper(&wrist, &copts, ws),
             ContactMode::Close => {
+                ws.posed.valid = false;
                 if !self.close_fingers(&wrist, ws) {
                     f.iter_mut().for_each(|v| *v = UNDEFINED);
                     return (1.0, 0);
                 }
+                detect_contacts_into(&self.hand, &ws.frames, &self.object, &copts, &mut ws.report);
             }
         }
-        detect_contacts_into(&self.hand, &ws.frames, &self.object, &copts, &mut ws.report);
         // What `regenerate` would find for `x`: valid only when the evaluation used `x`
         // unclamped (regeneration poses the hand from `x` as it is).
         let note = if self.settings.contacts == ContactMode::Paper && ws.dofs[..] == x[..n] {
@@ -503,10 +524,7 @@ impl Problem for GraspProblem {
         let n = self.hand.dof_count();
         ws.dofs.copy_from_slice(&x[..n]);
         let wrist = self.decode_wrist(x);
-        self.hand
-            .forward_unchecked(&ws.dofs, &wrist, &mut ws.frames);
-        let copts = self.contact_options();
-        detect_contacts_into(&self.hand, &ws.frames, &self.object, &copts, &mut ws.report);
+        self.pose_paper(&wrist, &self.contact_options(), ws);
         let mut changed = false;
         for hit in &ws.report.penetrations {
             if let Some(finger) = hit_finger(hit) {
@@ -580,6 +598,37 @@ fn penetration_note(report: &ContactReport) -> u64 {
 }
 
 impl GraspProblem {
+    /// `paper` mode: the frames and the contact report of `ws.dofs` at `wrist`, recomputing
+    /// only the fingers whose variables changed since the workspace last posed the hand (all
+    /// of them when the wrist moved) and the palm when the wrist moved.
+    fn pose_paper(&self, wrist: &Iso3, copts: &ContactOptions, ws: &mut Workspace) {
+        let p = &mut ws.posed;
+        let moved = !p.valid || p.wrist != *wrist;
+        if moved {
+            self.hand.set_palm_unchecked(wrist, &mut ws.frames);
+            p.palm.clear();
+            p.palm_touch.clear();
+            let (pen, touch) = (&mut p.palm, &mut p.palm_touch);
+            detect_palm_into(&self.hand, &ws.frames, &self.object, copts, pen, touch);
+        }
+        for (fi, report) in p.fingers.iter_mut().enumerate() {
+            let changed = moved
+                || self.hand.fingers()[fi].joints.iter().any(|j| {
+                    let d = j.drive.dof;
+                    p.dofs[d].to_bits() != ws.dofs[d].to_bits()
+                });
+            if changed {
+                self.hand
+                    .forward_finger_unchecked(fi, &ws.dofs, &mut ws.frames);
+                detect_finger_into(&self.hand, &ws.frames, &self.object, copts, fi, report);
+            }
+        }
+        p.dofs.copy_from_slice(&ws.dofs);
+        p.wrist = *wrist;
+        p.valid = true;
+        ws.report.assemble(&p.fingers, &p.palm, &p.palm_touch);
+    }
+
     /// Redraw every driven variable of `finger` uniformly within its range (the paper's
     /// Step 1 for a finger that collides); true when it has any.
     fn redraw_finger(&self, finger: usize, x: &mut [Real], rng: &mut SwarmRng) -> bool {

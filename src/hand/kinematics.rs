@@ -91,16 +91,48 @@ fn joint_transform(frame: &JointFrame, q: Real) -> Iso3 {
 fn joint_transform_fast(frame: &JointFrame, q: Real, (cb, sb): (Real, Real)) -> Iso3 {
     match frame {
         JointFrame::Dh { a, d, theta, .. } => {
-            let (sh, ch) = ((theta + q) * 0.5).sin_cos();
+            let (sh, ch) = crate::math::sin_cos((theta + q) * 0.5);
             let (ct, st) = (ch * ch - sh * sh, 2.0 * sh * ch);
             let rot = Rot3::new_unchecked(na::Quaternion::new(ch * cb, ch * sb, sh * sb, sh * cb));
             Iso3::from_parts(na::Translation3::new(a * ct, a * st, *d), rot)
         }
         JointFrame::Axis { origin, axis } => {
-            let (s, c) = (q * 0.5).sin_cos();
+            let (s, c) = crate::math::sin_cos(q * 0.5);
             origin * Rot3::new_unchecked(na::Quaternion::new(c, axis.x * s, axis.y * s, axis.z * s))
         }
     }
+}
+
+/// `t * joint_transform_fast(Dh { a, d, theta }, q, twist)` written out for the DH case
+/// (`angle = theta + q`): the quaternion product with `(ch cb, ch sb, sh sb, sh cb)` and the
+/// rotation of the joint's translation `(a cos, a sin, d)` by `t`'s quaternion
+/// (`v + w s + u x s` with `s = 2 u x v`), without nalgebra's general isometry product.
+#[inline]
+fn dh_step(t: &Iso3, a: Real, d: Real, angle: Real, (cb, sb): (Real, Real)) -> Iso3 {
+    let (sh, ch) = crate::math::sin_cos(angle * 0.5);
+    let (ct, st) = (ch * ch - sh * sh, 2.0 * sh * ch);
+    let (jw, jx, jy, jz) = (ch * cb, ch * sb, sh * sb, sh * cb);
+    let r = t.rotation.quaternion();
+    let (w, x, y, z) = (r.w, r.i, r.j, r.k);
+    let q = na::Quaternion::new(
+        w * jw - x * jx - y * jy - z * jz,
+        w * jx + x * jw + y * jz - z * jy,
+        w * jy - x * jz + y * jw + z * jx,
+        w * jz + x * jy - y * jx + z * jw,
+    );
+    let (vx, vy, vz) = (a * ct, a * st, d);
+    let (sx, sy, sz) = (
+        2.0 * (y * vz - z * vy),
+        2.0 * (z * vx - x * vz),
+        2.0 * (x * vy - y * vx),
+    );
+    let p = &t.translation.vector;
+    let moved = Vec3::new(
+        p.x + vx + w * sx + (y * sz - z * sy),
+        p.y + vy + w * sy + (z * sx - x * sz),
+        p.z + vz + w * sz + (x * sy - y * sx),
+    );
+    Iso3::from_parts(na::Translation3::from(moved), Rot3::new_unchecked(q))
 }
 
 impl Hand {
@@ -157,10 +189,16 @@ impl Hand {
 
     /// Forward kinematics without checks (the caller guarantees a valid configuration).
     pub fn forward_unchecked(&self, dofs: &[Real], wrist: &Iso3, out: &mut HandFrames) {
-        out.palm = *wrist;
+        self.set_palm_unchecked(wrist, out);
         for fi in 0..self.fingers.len() {
             self.forward_finger_unchecked(fi, dofs, out);
         }
+    }
+
+    /// Set the palm frame only (the fingers' frames then follow from
+    /// [`Hand::forward_finger_unchecked`]).
+    pub fn set_palm_unchecked(&self, wrist: &Iso3, out: &mut HandFrames) {
+        out.palm = *wrist;
     }
 
     /// Recompute one finger's frames only, given the palm frame already in `out`.
@@ -199,7 +237,10 @@ impl Hand {
                     (pre.rotation * axis.into_inner(), pre.translation.vector)
                 }
             };
-            t *= joint_transform_fast(&j.frame, q, *twist);
+            t = match &j.frame {
+                JointFrame::Dh { a, d, theta, .. } => dh_step(&t, *a, *d, theta + q, *twist),
+                frame => t * joint_transform_fast(frame, q, *twist),
+            };
             *value = q;
             *axis_out = axis;
             *origin_out = origin;

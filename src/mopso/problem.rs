@@ -59,7 +59,9 @@ pub trait Problem: Sync {
     fn evaluate_noted(&self, x: &[Real], f: &mut [Real], ws: &mut Self::Workspace) -> (Real, u64) {
         (self.evaluate(x, f, ws), 0)
     }
-    /// [`Problem::regenerate`] given the note [`Problem::evaluate_noted`] returned for `x`. It
+    /// [`Problem::regenerate`] given the note [`Problem::evaluate_noted`] returned for `x`
+    /// (in the same workspace, just before, so a problem may keep in it what the evaluation
+    /// found; results must not depend on whether it does). It
     /// must change `x` and draw from `rng` exactly as `regenerate` would, so results do not
     /// depend on whether a note was used. The default ignores the note.
     fn regenerate_noted(
@@ -118,4 +120,57 @@ pub fn evaluate_batch_noted<P: Problem>(
         .zip(notes.par_chunks_mut(chunk))
         .zip(x.par_chunks(chunk * n))
         .for_each(|(((fc, cc), nc), xc)| run(xc, fc, cc, nc));
+}
+
+/// [`evaluate_batch_noted`] with the paper PSO's Step 5 for every row: while a row is
+/// infeasible (at most `attempts` times), [`Problem::regenerate_noted`] redraws it from its own
+/// generator (seeded by `seeds[row]`) and it is evaluated again, in the workspace of its first
+/// evaluation. Rows stay independent, so the result does not depend on the number of threads.
+/// Returns the number of extra evaluations.
+#[allow(clippy::too_many_arguments)]
+pub fn evaluate_batch_regenerating<P: Problem>(
+    problem: &P,
+    x: &mut [Real],
+    f: &mut [Real],
+    cv: &mut [Real],
+    notes: &mut [u64],
+    seeds: &[u64],
+    attempts: usize,
+    threads: usize,
+) -> usize {
+    use rand::SeedableRng;
+    use rayon::prelude::*;
+    let n = problem.num_variables();
+    let m = problem.num_objectives();
+    let rows = cv.len();
+    let run =
+        |x: &mut [Real], f: &mut [Real], cv: &mut [Real], notes: &mut [u64], seeds: &[u64]| {
+            let mut ws = problem.new_workspace();
+            let mut extra = 0;
+            for (i, ((c, note), seed)) in cv.iter_mut().zip(notes.iter_mut()).zip(seeds).enumerate()
+            {
+                let (xi, fi) = (&mut x[i * n..(i + 1) * n], &mut f[i * m..(i + 1) * m]);
+                (*c, *note) = problem.evaluate_noted(xi, fi, &mut ws);
+                let mut rng = super::SwarmRng::seed_from_u64(*seed);
+                for _ in 0..attempts {
+                    if *c <= 0.0 || !problem.regenerate_noted(xi, *note, &mut ws, &mut rng) {
+                        break;
+                    }
+                    (*c, *note) = problem.evaluate_noted(xi, fi, &mut ws);
+                    extra += 1;
+                }
+            }
+            extra
+        };
+    if threads <= 1 || rows < 2 {
+        return run(x, f, cv, notes, seeds);
+    }
+    let chunk = rows.div_ceil(threads * 4).max(1);
+    f.par_chunks_mut(chunk * m)
+        .zip(cv.par_chunks_mut(chunk))
+        .zip(notes.par_chunks_mut(chunk))
+        .zip(x.par_chunks_mut(chunk * n))
+        .zip(seeds.par_chunks(chunk))
+        .map(|((((fc, cc), nc), xc), sc)| run(xc, fc, cc, nc, sc))
+        .sum()
 }

@@ -136,6 +136,30 @@ impl Swarm {
             threads,
         );
     }
+    /// Evaluate every particle, regenerating an infeasible one and evaluating it again (at
+    /// most `attempts` times) from its own generator, seeded from `rng` in particle order
+    /// ([`super::super::evaluate_batch_regenerating`]); returns the extra evaluations.
+    pub fn evaluate_regenerating<P: Problem>(
+        &mut self,
+        problem: &P,
+        attempts: usize,
+        rng: &mut SwarmRng,
+        threads: usize,
+    ) -> usize {
+        use rand::RngExt;
+        self.notes.resize(self.size, 0);
+        let seeds: Vec<u64> = (0..self.size).map(|_| rng.random()).collect();
+        super::evaluate_batch_regenerating(
+            problem,
+            &mut self.x,
+            &mut self.f,
+            &mut self.cv,
+            &mut self.notes,
+            &seeds,
+            attempts,
+            threads,
+        )
+    }
     /// Set every personal best to the current position.
     pub fn init_memory(&mut self) {
         self.best_x.copy_from_slice(&self.x);

@@ -10,7 +10,8 @@
 //! by `v_max` of the variable range and positions clamped at the bounds (the velocity
 //! component there set to 0). Step 5: an infeasible particle's coordinates are regenerated
 //! through [`Problem::regenerate`] (the paper regenerates a finger that collides) and
-//! re-evaluated. Step 6: repeat. The result is the global best.
+//! re-evaluated, right after its evaluation and from its own generator (seeded from the
+//! swarm's in particle order), so particles regenerate in parallel. Step 6: repeat. The result is the global best.
 
 use super::{Algorithm, Context, Progress, Swarm};
 use crate::math::Real;
@@ -98,39 +99,6 @@ fn better(fa: Real, cva: Real, fb: Real, cvb: Real) -> bool {
 }
 
 impl Pso {
-    fn regenerate<P: Problem>(
-        &self,
-        problem: &P,
-        s: &mut Swarm,
-        rng: &mut SwarmRng,
-        ctx: &Context,
-    ) -> usize {
-        let mut evals = 0;
-        let (n, m) = (s.n, s.m);
-        let mut ws = problem.new_workspace();
-        for _ in 0..self.params.regenerate_attempts {
-            for i in 0..s.size {
-                if s.cv[i] > 0.0
-                    && problem.regenerate_noted(
-                        &mut s.x[i * n..(i + 1) * n],
-                        s.notes[i],
-                        &mut ws,
-                        rng,
-                    )
-                {
-                    (s.cv[i], s.notes[i]) = problem.evaluate_noted(
-                        &s.x[i * n..(i + 1) * n],
-                        &mut s.f[i * m..(i + 1) * m],
-                        &mut ws,
-                    );
-                    evals += 1;
-                }
-            }
-        }
-        let _ = ctx;
-        evals
-    }
-
     fn update_bests(s: &mut Swarm, best: &mut Vec<Solution>) {
         let m = s.m;
         for i in 0..s.size {
@@ -172,8 +140,12 @@ impl Algorithm for Pso {
             let (l, u) = problem.bounds(k % n);
             *v = (2.0 * rng.random::<Real>() - 1.0) * self.params.init_velocity * (u - l);
         }
-        swarm.evaluate(problem, ctx.threads);
-        let extra = self.regenerate(problem, &mut swarm, &mut rng, ctx);
+        let extra = swarm.evaluate_regenerating(
+            problem,
+            self.params.regenerate_attempts,
+            &mut rng,
+            ctx.threads,
+        );
         swarm.init_memory();
         let mut best = Vec::new();
         Pso::update_bests(&mut swarm, &mut best);
@@ -211,8 +183,8 @@ impl Algorithm for Pso {
         if p.form == PsoForm::Paper {
             s.v.iter_mut().for_each(|v| *v *= p.weight);
         }
-        s.evaluate(problem, ctx.threads);
-        let extra = self.regenerate(problem, s, &mut st.rng, ctx);
+        let extra =
+            s.evaluate_regenerating(problem, p.regenerate_attempts, &mut st.rng, ctx.threads);
         Pso::update_bests(s, &mut st.best);
         st.progress.iteration += 1;
         st.progress.evaluations += s.size + extra;
