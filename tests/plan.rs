@@ -97,6 +97,100 @@ fn same_front_for_any_thread_count() {
     assert_eq!(a.archive, b.archive);
 }
 
+#[test]
+fn paper_pso_regenerates_identically_for_any_thread_count() {
+    // Each particle regenerates from its own generator right after its evaluation, so the
+    // run (regenerations included) is the same on one thread and on two.
+    let p = problem("cube", ContactMode::Paper, &["stability"]);
+    let one = Driver::new(Termination::iterations(10));
+    let two = Driver {
+        threads: 2,
+        ..one.clone()
+    };
+    let (_, a) = one.run(&Pso::default(), &p, 4, &mut []);
+    let (_, b) = two.run(&Pso::default(), &p, 4, &mut []);
+    assert!(a.progress.evaluations > 11 * 100, "regeneration ran");
+    assert_eq!(a.progress, b.progress);
+    assert_eq!(a.archive, b.archive);
+}
+
+#[test]
+fn paper_mode_reuses_unchanged_fingers_exactly() {
+    // An evaluation after another in the same workspace recomputes only the fingers (and,
+    // when the wrist moved, the palm) that changed: it must give exactly what a fresh
+    // workspace gives, for a finger changed, for the wrist moved, for nothing changed.
+    use graspswarm::grasp::WristMode;
+    for (object, wrist) in [
+        ("sphere", GraspSettings::default().wrist),
+        ("cube", WristMode::Free),
+    ] {
+        let settings = GraspSettings {
+            contacts: ContactMode::Paper,
+            wrist,
+            objectives: vec!["stability".into()],
+            ..Default::default()
+        };
+        let p =
+            GraspProblem::new(human_hand(), Object::builtin(object).unwrap(), settings).unwrap();
+        let n = p.num_variables();
+        let dofs = p.hand().dofs().to_vec();
+        let mut seed = 7u64;
+        let mut rnd = move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut used = p.new_workspace();
+        let mut x: Vec<f64> = (0..n)
+            .map(|i| {
+                let (l, u) = p.bounds(i);
+                l + (u - l) * rnd()
+            })
+            .collect();
+        let mut checked = 0;
+        for step in 0..80 {
+            match step % 4 {
+                // One finger's variables redrawn.
+                0 => {
+                    let finger = step / 4 % p.hand().fingers().len();
+                    for (i, d) in dofs.iter().enumerate() {
+                        if d.finger == finger {
+                            x[i] = d.min + (d.max - d.min) * rnd();
+                        }
+                    }
+                }
+                // Everything, the wrist too (when it is free).
+                1 => {
+                    for (i, v) in x.iter_mut().enumerate() {
+                        let (l, u) = p.bounds(i);
+                        *v = l + (u - l) * rnd();
+                    }
+                }
+                // The wrist only (when it is free).
+                2 => {
+                    for (i, v) in x.iter_mut().enumerate().skip(dofs.len()) {
+                        let (l, u) = p.bounds(i);
+                        *v = l + (u - l) * rnd();
+                    }
+                }
+                _ => {}
+            }
+            let mut f = [0.0];
+            let (cv, note) = p.evaluate_noted(&x, &mut f, &mut used);
+            let mut fresh_f = [0.0];
+            let (fresh_cv, fresh_note) = p.evaluate_noted(&x, &mut fresh_f, &mut p.new_workspace());
+            assert_eq!(cv.to_bits(), fresh_cv.to_bits(), "{object} step {step}");
+            assert_eq!(f[0].to_bits(), fresh_f[0].to_bits(), "{object} step {step}");
+            assert_eq!(note, fresh_note, "{object} step {step}");
+            let (g, h) = (p.grasp(&x, &mut used), p.grasp(&x, &mut p.new_workspace()));
+            assert_eq!(g.contacts, h.contacts, "{object} step {step}");
+            checked += usize::from(!g.contacts.is_empty());
+        }
+        assert!(checked > 0, "{object}: some evaluations touched the object");
+    }
+}
+
 /// The grasp problem without its notes: regeneration finds the penetrating fingers again.
 struct WithoutNotes(GraspProblem);
 

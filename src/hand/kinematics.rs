@@ -37,6 +37,8 @@ pub struct TipFrame {
 #[derive(Debug, Clone, PartialEq)]
 pub struct HandFrames {
     palm: Iso3,
+    /// `palm * base` of every finger (set with the palm).
+    bases: Vec<Iso3>,
     links: Vec<Iso3>,
     axes: Vec<Vec3>,
     origins: Vec<Vec3>,
@@ -141,6 +143,7 @@ impl Hand {
         let n = self.joint_count;
         HandFrames {
             palm: Iso3::identity(),
+            bases: self.fingers.iter().map(|f| f.base).collect(),
             links: vec![Iso3::identity(); n],
             axes: vec![Vec3::z(); n],
             origins: vec![Vec3::zeros(); n],
@@ -199,13 +202,17 @@ impl Hand {
     /// [`Hand::forward_finger_unchecked`]).
     pub fn set_palm_unchecked(&self, wrist: &Iso3, out: &mut HandFrames) {
         out.palm = *wrist;
+        for (b, f) in out.bases.iter_mut().zip(&self.fingers) {
+            *b = wrist * f.base;
+        }
     }
 
-    /// Recompute one finger's frames only, given the palm frame already in `out`.
+    /// Recompute one finger's frames only, given the palm frame already in `out` (set by
+    /// [`Hand::set_palm_unchecked`] or a whole forward pass).
     pub fn forward_finger_unchecked(&self, finger: usize, dofs: &[Real], out: &mut HandFrames) {
         let f = &self.fingers[finger];
         let range = f.first_joint..f.first_joint + f.joints.len();
-        let mut t = out.palm * f.base;
+        let mut t = out.bases[finger];
         // One slice per output, so the loop indexes nothing.
         for (((((j, value), axis_out), origin_out), link), twist) in f
             .joints

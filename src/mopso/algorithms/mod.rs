@@ -202,16 +202,18 @@ impl Swarm {
     /// Move by the velocity; at a bound, stop there and multiply that velocity component by
     /// `bounce` (-1 reverses it, 0 stops it).
     pub fn move_and_bounce<P: Problem>(&mut self, problem: &P, bounce: Real) {
-        let n = self.n;
-        for (k, (x, v)) in self.x.iter_mut().zip(self.v.iter_mut()).enumerate() {
-            let (l, u) = problem.bounds(k % n);
-            *x += *v;
-            if *x < l {
-                *x = l;
-                *v *= bounce;
-            } else if *x > u {
-                *x = u;
-                *v *= bounce;
+        let bounds: Vec<(Real, Real)> = (0..self.n).map(|j| problem.bounds(j)).collect();
+        let n = self.n.max(1);
+        for (xs, vs) in self.x.chunks_mut(n).zip(self.v.chunks_mut(n)) {
+            for ((x, v), &(l, u)) in xs.iter_mut().zip(vs.iter_mut()).zip(&bounds) {
+                *x += *v;
+                if *x < l {
+                    *x = l;
+                    *v *= bounce;
+                } else if *x > u {
+                    *x = u;
+                    *v *= bounce;
+                }
             }
         }
     }

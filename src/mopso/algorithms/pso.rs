@@ -164,11 +164,15 @@ impl Algorithm for Pso {
         let s = &mut st.swarm;
         let n = s.n;
         let g = st.best[0].x.clone();
-        for i in 0..s.size {
-            for (j, gj) in g.iter().enumerate() {
-                let k = i * n + j;
+        let vmax: Vec<Real> = (0..n)
+            .map(|j| {
                 let (l, u) = problem.bounds(j);
-                let vmax = p.v_max * (u - l);
+                p.v_max * (u - l)
+            })
+            .collect();
+        for i in 0..s.size {
+            for ((j, gj), &vmax) in g.iter().enumerate().zip(&vmax) {
+                let k = i * n + j;
                 let r1: Real = st.rng.random();
                 let r2: Real = st.rng.random();
                 let pull = p.c1 * r1 * (s.best_x[k] - s.x[k]) + p.c2 * r2 * (gj - s.x[k]);
