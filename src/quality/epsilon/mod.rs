@@ -103,11 +103,26 @@ fn piece(w: &ContactWrenches, u: &V6) -> (Real, V6) {
     (h, g)
 }
 
+/// [`piece`]'s value alone (the same operations, so the same bits), for the many support
+/// evaluations that need no gradient (sampling, line searches).
+#[inline]
+fn piece_value(w: &ContactWrenches, u: &V6) -> Real {
+    let an = dot(u, &w.normal);
+    let a1 = dot(u, &w.tangent[0]);
+    let a2 = dot(u, &w.tangent[1]);
+    let h = an + w.mu * (a1 * a1 + a2 * a2).sqrt();
+    if w.soft {
+        h + w.gamma * dot(u, &w.torsion).abs()
+    } else {
+        h
+    }
+}
+
 /// The support function of `W` at `u`.
 pub fn support(ws: &[ContactWrenches], u: &V6, norm: Norm) -> Real {
     match norm {
-        Norm::L1 => ws.iter().map(|w| piece(w, u).0).fold(0.0, Real::max),
-        Norm::Linf => ws.iter().map(|w| piece(w, u).0.max(0.0)).sum(),
+        Norm::L1 => ws.iter().map(|w| piece_value(w, u)).fold(0.0, Real::max),
+        Norm::Linf => ws.iter().map(|w| piece_value(w, u).max(0.0)).sum(),
     }
 }
 
@@ -771,6 +786,25 @@ mod tests {
 
     fn grasp(k: usize, tilt: f64, mu: f64) -> Vec<Contact> {
         crate::contact::sphere_contacts(k, 0.03, tilt, mu)
+    }
+
+    #[test]
+    fn piece_value_is_the_value_of_piece_to_the_bit() {
+        let mut rnd = super::sweep_tests::lcg(3);
+        for model in [ContactModel::Hard, ContactModel::Soft { gamma: 0.03 }] {
+            let cs: Vec<Contact> = grasp(5, 0.3, 0.6)
+                .into_iter()
+                .map(|c| Contact { model, ..c })
+                .collect();
+            let ctx = GraspContext::new(Vec3::zeros(), 0.03);
+            for c in &cs {
+                let w = contact_wrenches(c, &ctx);
+                for _ in 0..200 {
+                    let u: V6 = std::array::from_fn(|_| 2.0 * rnd() - 1.0);
+                    assert_eq!(piece_value(&w, &u).to_bits(), piece(&w, &u).0.to_bits());
+                }
+            }
+        }
     }
 
     #[test]

@@ -130,8 +130,10 @@ pub(crate) fn solve<const N: usize>(a: &mut [[Real; N]; N], b: &mut [Real; N], n
         if best <= 1e-13 * scale {
             return false;
         }
-        a.swap(c, p);
-        b.swap(c, p);
+        if p != c {
+            a.swap(c, p);
+            b.swap(c, p);
+        }
         let (top, rest) = a.split_at_mut(c + 1);
         let pivot = &top[c];
         let inv = 1.0 / pivot[c];
@@ -379,7 +381,7 @@ pub(crate) fn newton(ws: &[ContactWrenches], st: &[Structure], u0: &V6, norm: No
             return None;
         }
         // Inactive pieces stay below the value (L1) or below zero (Linf).
-        let hj = super::piece(w, &u).0;
+        let hj = super::piece_value(w, &u);
         if st[j].role == Role::Inactive {
             let limit = if l1 { h } else { 0.0 };
             if hj > limit + tol * h.abs().max(scale * 1e-9) {
@@ -407,7 +409,7 @@ pub(crate) fn same(a: &[Structure], b: &[Structure]) -> bool {
 pub(crate) fn structures_near(ws: &[ContactWrenches], u: &V6, norm: Norm) -> Vec<Vec<Structure>> {
     let h = super::support(ws, u, norm);
     let scale = h.abs().max(1e-300);
-    let vals: Vec<Real> = ws.iter().map(|w| super::piece(w, u).0).collect();
+    let vals: Vec<Real> = ws.iter().map(|w| super::piece_value(w, u)).collect();
     let tan: Vec<Real> = ws
         .iter()
         .map(|w| w.mu * dot(u, &w.tangent[0]).hypot(dot(u, &w.tangent[1])))
