@@ -40,8 +40,6 @@ pub struct HandFrames {
     /// `palm * base` of every finger (set with the palm).
     bases: Vec<Iso3>,
     links: Vec<Iso3>,
-    axes: Vec<Vec3>,
-    origins: Vec<Vec3>,
     joint_values: Vec<Real>,
     tips: Vec<TipFrame>,
 }
@@ -54,14 +52,6 @@ impl HandFrames {
     /// World frame of every link (after its joint), in flat joint order.
     pub fn links(&self) -> &[Iso3] {
         &self.links
-    }
-    /// World axis of every joint.
-    pub fn joint_axes(&self) -> &[Vec3] {
-        &self.axes
-    }
-    /// A world point on every joint axis (the joint's origin).
-    pub fn joint_origins(&self) -> &[Vec3] {
-        &self.origins
     }
     /// Joint angles (rad) after couplings, in flat joint order.
     pub fn joint_values(&self) -> &[Real] {
@@ -145,8 +135,6 @@ impl Hand {
             palm: Iso3::identity(),
             bases: self.fingers.iter().map(|f| f.base).collect(),
             links: vec![Iso3::identity(); n],
-            axes: vec![Vec3::z(); n],
-            origins: vec![Vec3::zeros(); n],
             joint_values: vec![0.0; n],
             tips: vec![
                 TipFrame {
@@ -213,50 +201,64 @@ impl Hand {
         let f = &self.fingers[finger];
         let range = f.first_joint..f.first_joint + f.joints.len();
         let mut t = out.bases[finger];
-        // One slice per output, so the loop indexes nothing.
-        for (((((j, value), axis_out), origin_out), link), twist) in f
+        // One slice per output, so the loop indexes nothing. (A joint's axis and origin are
+        // not stored: [`Hand::joint_axis`] derives them from the frame before it.)
+        for (((j, value), link), twist) in f
             .joints
             .iter()
             .zip(&mut out.joint_values[range.clone()])
-            .zip(&mut out.axes[range.clone()])
-            .zip(&mut out.origins[range.clone()])
             .zip(&mut out.links[range.clone()])
             .zip(&self.half_twist[range])
         {
             let q = j.drive.offset + j.drive.ratio * dofs[j.drive.dof];
-            // The frame in which the joint rotates, before its rotation.
-            let (axis, origin) = match &j.frame {
-                JointFrame::Dh { .. } => {
-                    // The rotated z axis, from the quaternion (w, x, y, z) directly.
-                    let r = t.rotation.quaternion();
-                    let (w, x, y, z) = (r.w, r.i, r.j, r.k);
-                    (
-                        Vec3::new(
-                            2.0 * (x * z + w * y),
-                            2.0 * (y * z - w * x),
-                            1.0 - 2.0 * (x * x + y * y),
-                        ),
-                        t.translation.vector,
-                    )
-                }
-                JointFrame::Axis { origin, axis } => {
-                    let pre = t * origin;
-                    (pre.rotation * axis.into_inner(), pre.translation.vector)
-                }
-            };
             t = match &j.frame {
                 JointFrame::Dh { a, d, theta, .. } => dh_step(&t, *a, *d, theta + q, *twist),
                 frame => t * joint_transform_fast(frame, q, *twist),
             };
             *value = q;
-            *axis_out = axis;
-            *origin_out = origin;
             *link = t;
         }
         out.tips[finger] = TipFrame {
             point: t.transform_point(&Point3::from(f.tip.point)).coords,
             normal: t.rotation * f.tip.normal.into_inner(),
         };
+    }
+
+    /// World axis and a world point on it (the joint's origin) of joint `k` of `finger`: the
+    /// frame before the joint's rotation (the finger's base for its first joint, else the
+    /// previous link) gives them.
+    pub fn joint_axis(&self, frames: &HandFrames, finger: usize, k: usize) -> (Vec3, Vec3) {
+        let f = &self.fingers[finger];
+        let t = if k == 0 {
+            frames.bases[finger]
+        } else {
+            frames.links[f.first_joint + k - 1]
+        };
+        match &f.joints[k].frame {
+            JointFrame::Dh { .. } => {
+                // The rotated z axis, from the quaternion (w, x, y, z) directly.
+                let r = t.rotation.quaternion();
+                let (w, x, y, z) = (r.w, r.i, r.j, r.k);
+                let axis = Vec3::new(
+                    2.0 * (x * z + w * y),
+                    2.0 * (y * z - w * x),
+                    1.0 - 2.0 * (x * x + y * y),
+                );
+                (axis, t.translation.vector)
+            }
+            JointFrame::Axis { origin, axis } => {
+                let pre = t * origin;
+                (pre.rotation * axis.into_inner(), pre.translation.vector)
+            }
+        }
+    }
+
+    /// [`Hand::joint_axis`] of every joint, in flat joint order (allocates).
+    pub fn joint_axes(&self, frames: &HandFrames) -> Vec<(Vec3, Vec3)> {
+        (0..self.fingers.len())
+            .flat_map(|fi| (0..self.fingers[fi].joints.len()).map(move |k| (fi, k)))
+            .map(|(fi, k)| self.joint_axis(frames, fi, k))
+            .collect()
     }
 
     /// Position Jacobian of a fingertip with respect to the finger's joint angles
@@ -271,8 +273,8 @@ impl Hand {
         let f = &self.fingers[finger];
         let p = frames.tips[finger].point;
         for (k, col) in out.iter_mut().enumerate().take(f.joints.len()) {
-            let idx = f.first_joint + k;
-            *col = frames.axes[idx].cross(&(p - frames.origins[idx]));
+            let (axis, origin) = self.joint_axis(frames, finger, k);
+            *col = axis.cross(&(p - origin));
         }
     }
 

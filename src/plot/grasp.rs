@@ -306,7 +306,7 @@ impl GraspPanel {
                 add_geometry(&mut p, link, geo);
             }
         }
-        p.joints = frames.joint_origins().to_vec();
+        p.joints = hand.joint_axes(&frames).into_iter().map(|(_, o)| o).collect();
         for (k, c) in g.quality_input.contacts.iter().enumerate() {
             p.contacts.push(DrawnContact {
                 point: Vec3::from(c.point),
