@@ -116,6 +116,8 @@ pub struct GraspProblem {
     metrics: Vec<Box<dyn QualityMetric>>,
     ctx: GraspContext,
     name: String,
+    /// The driven variables of every finger, in order.
+    finger_dofs: Vec<Vec<usize>>,
 }
 
 /// Per-thread scratch space for evaluations.
@@ -181,6 +183,14 @@ impl GraspProblem {
         let ctx = GraspContext::new(object.center_of_mass(), object.torque_scale())
             .with_mass(object.mass(), &settings.tasks);
         let name = format!("{}-{}", hand.name(), object.name());
+        let finger_dofs = (0..hand.fingers().len())
+            .map(|fi| {
+                let dofs = hand.dofs().iter().enumerate();
+                dofs.filter(|(_, d)| d.finger == fi)
+                    .map(|(i, _)| i)
+                    .collect()
+            })
+            .collect();
         let mut p = GraspProblem {
             hand,
             object,
@@ -190,6 +200,7 @@ impl GraspProblem {
             metrics,
             ctx,
             name,
+            finger_dofs,
         };
         p.placement = p.best_placement();
         if let WristMode::Fixed { approach } = p.settings.wrist {
@@ -632,13 +643,13 @@ impl GraspProblem {
     /// Redraw every driven variable of `finger` uniformly within its range (the paper's
     /// Step 1 for a finger that collides); true when it has any.
     fn redraw_finger(&self, finger: usize, x: &mut [Real], rng: &mut SwarmRng) -> bool {
-        let mut changed = false;
-        for (i, d) in self.hand.dofs().iter().enumerate() {
-            if d.finger == finger {
-                x[i] = d.min + (d.max - d.min) * rng.random::<Real>();
-                changed = true;
-            }
+        let Some(dofs) = self.finger_dofs.get(finger) else {
+            return false;
+        };
+        for &i in dofs {
+            let d = &self.hand.dofs()[i];
+            x[i] = d.min + (d.max - d.min) * rng.random::<Real>();
         }
-        changed
+        !dofs.is_empty()
     }
 }

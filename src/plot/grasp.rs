@@ -306,7 +306,11 @@ impl GraspPanel {
                 add_geometry(&mut p, link, geo);
             }
         }
-        p.joints = hand.joint_axes(&frames).into_iter().map(|(_, o)| o).collect();
+        p.joints = hand
+            .joint_axes(&frames)
+            .into_iter()
+            .map(|(_, o)| o)
+            .collect();
         for (k, c) in g.quality_input.contacts.iter().enumerate() {
             p.contacts.push(DrawnContact {
                 point: Vec3::from(c.point),
