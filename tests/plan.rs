@@ -84,16 +84,28 @@ fn planned_grasps_are_real() {
     assert!(feasible >= 5, "only {feasible} feasible grasps");
 }
 
-#[test]
-fn same_front_for_any_thread_count() {
-    let p = problem("barrel", ContactMode::Close, &["stability", "mngf"]);
-    let one = Driver::new(Termination::iterations(4));
+/// The same run on one thread and on two.
+fn on_one_and_two_threads<A: graspswarm::mopso::Algorithm + Sync>(
+    alg: &A,
+    p: &GraspProblem,
+    iterations: usize,
+    seed: u64,
+) -> [graspswarm::mopso::RunResult; 2] {
+    let one = Driver::new(Termination::iterations(iterations));
     let two = Driver {
         threads: 2,
         ..one.clone()
     };
-    let (_, a) = one.run(&Smpso::default(), &p, 11, &mut []);
-    let (_, b) = two.run(&Smpso::default(), &p, 11, &mut []);
+    [
+        one.run(alg, p, seed, &mut []).1,
+        two.run(alg, p, seed, &mut []).1,
+    ]
+}
+
+#[test]
+fn same_front_for_any_thread_count() {
+    let p = problem("barrel", ContactMode::Close, &["stability", "mngf"]);
+    let [a, b] = on_one_and_two_threads(&Smpso::default(), &p, 4, 11);
     assert_eq!(a.archive, b.archive);
 }
 
@@ -102,13 +114,7 @@ fn paper_pso_regenerates_identically_for_any_thread_count() {
     // Each particle regenerates from its own generator right after its evaluation, so the
     // run (regenerations included) is the same on one thread and on two.
     let p = problem("cube", ContactMode::Paper, &["stability"]);
-    let one = Driver::new(Termination::iterations(10));
-    let two = Driver {
-        threads: 2,
-        ..one.clone()
-    };
-    let (_, a) = one.run(&Pso::default(), &p, 4, &mut []);
-    let (_, b) = two.run(&Pso::default(), &p, 4, &mut []);
+    let [a, b] = on_one_and_two_threads(&Pso::default(), &p, 10, 4);
     assert!(a.progress.evaluations > 11 * 100, "regeneration ran");
     assert_eq!(a.progress, b.progress);
     assert_eq!(a.archive, b.archive);
