@@ -266,7 +266,7 @@ pub fn stability_index(points: &[Vec3]) -> MetricValue {
     let mut side = 0.0;
     for &(cross, dot, is_above) in turns.iter() {
         if is_above == take_above {
-            let turn = cross.atan2(dot).to_degrees();
+            let turn = crate::math::atan2(cross, dot).to_degrees();
             side += if is_above { alpha - turn } else { turn - alpha };
         }
     }
