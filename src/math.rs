@@ -119,9 +119,9 @@ pub fn sin_cos(x: Real) -> (Real, Real) {
 fn atan_fdlibm(x: Real) -> Real {
     const ATANHI: [Real; 4] = [
         4.636_476_090_008_060_935_15e-01,
-        7.853_981_633_974_482_789_99e-01,
+        std::f64::consts::FRAC_PI_4, // fdlibm's 7.85398163397448278999e-01
         9.827_937_232_473_290_540_82e-01,
-        1.570_796_326_794_896_558_00e+00,
+        std::f64::consts::FRAC_PI_2, // fdlibm's 1.57079632679489655800e+00
     ];
     const ATANLO: [Real; 4] = [
         2.269_877_745_296_168_709_24e-17,
@@ -185,9 +185,9 @@ fn atan_fdlibm(x: Real) -> Real {
 #[inline]
 #[allow(clippy::excessive_precision)] // fdlibm's constants as it prints them
 pub fn atan2(y: Real, x: Real) -> Real {
-    const PI: Real = 3.141_592_653_589_793_116_0e+00;
+    const PI: Real = std::f64::consts::PI; // fdlibm's 3.1415926535897931160e+00
     const PI_LO: Real = 1.224_646_799_147_353_177_2e-16;
-    const PI_O_2: Real = 1.570_796_326_794_896_558_0e+00;
+    const PI_O_2: Real = std::f64::consts::FRAC_PI_2;
     if x == 0.0 || y == 0.0 || !x.is_finite() || !y.is_finite() {
         return y.atan2(x);
     }
@@ -214,10 +214,10 @@ mod tests {
 
     /// Units in the last place between two doubles of the same sign.
     fn ulps(a: Real, b: Real) -> u64 {
-        if a == b {
+        if a.to_bits() == b.to_bits() {
             return 0;
         }
-        if a.signum() != b.signum() {
+        if a.is_sign_negative() != b.is_sign_negative() {
             return u64::MAX;
         }
         a.abs().to_bits().abs_diff(b.abs().to_bits())
