@@ -226,13 +226,9 @@ mod tests {
     #[test]
     fn atan2_agrees_with_libm_to_an_ulp_and_takes_every_quadrant() {
         let mut worst = 0;
-        let mut seed = 5u64;
-        let mut rnd = move || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as Real / (1u64 << 53) as Real
-        };
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(5);
+        let mut rnd = move || rng.random::<Real>();
         for i in 0..400_000 {
             // Magnitudes from 1e-9 to 1e9 in both coordinates, every sign.
             let (a, b) = (

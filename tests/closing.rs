@@ -98,3 +98,61 @@ fn penetrating_links_are_reported_by_name() {
         .iter()
         .all(|h| !matches!(h.link, LinkId::Fingertip { finger: 1 })));
 }
+
+#[test]
+fn per_finger_reports_assemble_into_the_whole_hands() {
+    // Detection finger by finger (what paper mode caches) and the palm, assembled, is the
+    // report of the whole hand: the same contacts, gaps, penetrations and touches in the
+    // same order, over random poses that touch, penetrate and miss.
+    use graspswarm::contact::{detect_finger_into, detect_palm_into, ContactReport, FingerReport};
+    use graspswarm::mopso::SwarmRng;
+    use rand::{RngExt, SeedableRng};
+    let hand = human_hand();
+    let opts = ContactOptions::default();
+    let mut rng = SwarmRng::seed_from_u64(9);
+    let mut frames = hand.new_frames();
+    let mut fingers = vec![FingerReport::default(); hand.fingers().len()];
+    let (mut palm, mut palm_touch) = (Vec::new(), Vec::new());
+    let mut assembled = ContactReport::default();
+    let mut seen = [0usize; 3];
+    for (name, at) in [
+        ("sphere", Vec3::new(0.08, 0.0, 0.07)),
+        ("cube", Vec3::new(0.14, 0.0, 0.07)),
+        ("barrel", Vec3::new(0.08, 0.0, 0.08)),
+    ] {
+        for _ in 0..300 {
+            // Anywhere from in front of the fingers to into the palm.
+            let shift = Vec3::new(rng.random(), rng.random::<f64>() - 0.5, rng.random()) * 0.08;
+            let obj = Object::builtin(name).unwrap().with_pose(Iso3::translation(
+                at.x - shift.x,
+                at.y - shift.y,
+                at.z - shift.z,
+            ));
+            let dofs: Vec<f64> = hand
+                .dofs()
+                .iter()
+                .map(|d| d.min + (d.max - d.min) * rng.random::<f64>())
+                .collect();
+            hand.forward_unchecked(&dofs, &Iso3::identity(), &mut frames);
+            let whole = detect_contacts(&hand, &frames, &obj, &opts);
+            for (fi, f) in fingers.iter_mut().enumerate() {
+                detect_finger_into(&hand, &frames, &obj, &opts, fi, f);
+            }
+            palm.clear();
+            palm_touch.clear();
+            detect_palm_into(&hand, &frames, &obj, &opts, &mut palm, &mut palm_touch);
+            assembled.assemble(&fingers, &palm, &palm_touch);
+            assert_eq!(assembled, whole, "{name}");
+            seen[0] += usize::from(!whole.contacts.is_empty());
+            // The palm's penetration after some finger's (the order is part of the report).
+            let palm_pen = whole.penetrations.iter().any(|h| h.link == LinkId::Palm);
+            let link_pen = whole.penetrations.iter().any(|h| h.link != LinkId::Palm);
+            seen[1] += usize::from(palm_pen && link_pen);
+            seen[2] += usize::from(!whole.link_contacts.is_empty());
+        }
+    }
+    assert!(
+        seen.iter().all(|&s| s >= 5),
+        "contacts, penetrations, touches seen: {seen:?}"
+    );
+}

@@ -140,13 +140,8 @@ fn paper_mode_reuses_unchanged_fingers_exactly() {
             GraspProblem::new(human_hand(), Object::builtin(object).unwrap(), settings).unwrap();
         let n = p.num_variables();
         let dofs = p.hand().dofs().to_vec();
-        let mut seed = 7u64;
-        let mut rnd = move || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = <graspswarm::mopso::SwarmRng as rand::SeedableRng>::seed_from_u64(7);
+        let mut rnd = move || rand::RngExt::random::<f64>(&mut rng);
         let mut used = p.new_workspace();
         let mut x: Vec<f64> = (0..n)
             .map(|i| {
