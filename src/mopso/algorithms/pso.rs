@@ -11,7 +11,8 @@
 //! component there set to 0). Step 5: an infeasible particle's coordinates are regenerated
 //! through [`Problem::regenerate`] (the paper regenerates a finger that collides) and
 //! re-evaluated, right after its evaluation and from its own generator (seeded from the
-//! swarm's in particle order), so particles regenerate in parallel. Step 6: repeat. The result is the global best.
+//! swarm's in particle order), so particles regenerate in parallel. Step 6: repeat. The
+//! result is the global best.
 
 use super::{Algorithm, Context, Progress, Swarm};
 use crate::math::Real;
