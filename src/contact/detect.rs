@@ -171,6 +171,9 @@ fn detect_links(
     for (k, joint) in finger.joints.iter().enumerate() {
         let frame = &frames.links()[finger.first_joint() + k];
         for g in &joint.geometry {
+            if object.gap_exceeds(g, frame, tol) {
+                continue;
+            }
             let c = object.clearance(g, frame, tol);
             if c.gap > tol {
                 continue;
@@ -203,6 +206,9 @@ pub fn detect_palm_into(
 ) {
     let tol = opts.tolerance;
     for g in hand.palm_geometry() {
+        if object.gap_exceeds(g, frames.palm(), tol) {
+            continue;
+        }
         let c = object.clearance(g, frames.palm(), tol);
         let hit = LinkHit {
             link: LinkId::Palm,

@@ -337,6 +337,25 @@ impl Object {
         self.query(p).distance
     }
 
+    /// Whether the bounding-sphere bound alone puts link geometry placed at `link` more than
+    /// `max_gap` from the object, when [`Object::clearance`] would report a gap above
+    /// `max_gap` too. Computed in the link's frame (the object's centre moved there once, no
+    /// geometry moved out), with a margin of 1e-12 m over the rounding of either frame, so a
+    /// caller that skips geometry beyond `max_gap` skips exactly what it would skip after
+    /// [`Object::clearance`] and no more. Boxes always answer `false`.
+    pub fn gap_exceeds(&self, g: &Geometry, link: &Iso3, max_gap: Real) -> bool {
+        const MARGIN: Real = 1e-12;
+        let c = link
+            .inverse_transform_point(&Point3::from(self.center_of_mass()))
+            .coords;
+        let d = match g {
+            Geometry::Sphere { center, radius } => (center - c).norm() - radius,
+            Geometry::Capsule { a, b, radius } => segment_point_distance(a, b, &c).0 - radius,
+            Geometry::Box { .. } => return false,
+        };
+        d - self.torque_scale > max_gap + MARGIN
+    }
+
     /// Clearance between link geometry placed at `link` (world from link) and the object.
     /// Exact when the gap is at most `max_gap`; beyond, `gap` is a lower bound (from the
     /// bounding spheres or, for convex shapes, the tangents of the distance along a capsule's
@@ -1011,6 +1030,54 @@ mod tests {
         let q2 = |t: f64| ((t - 0.5) * (t - 0.5) + 1.0, 2.0 * (t - 0.5), ());
         let m = convex_min(q2, 0.5);
         assert!(m.value > 0.5 && m.value <= 1.0, "{m:?}");
+    }
+
+    /// `gap_exceeds` (the bound in the link's frame) only says yes where `clearance` (in the
+    /// world) reports a gap beyond `max_gap`, and says it for most geometry that far: random
+    /// spheres and capsules on random link poses around the four built-in objects.
+    #[test]
+    fn gap_exceeds_only_where_the_clearance_is_beyond() {
+        use crate::math::rpy;
+        use rand::{RngExt, SeedableRng};
+        let mut rng = crate::mopso::SwarmRng::seed_from_u64(17);
+        let mut rnd = move || rng.random::<f64>();
+        for name in ["sphere", "cube", "barrel", "cylinder"] {
+            let o = Object::builtin(name).unwrap();
+            let (mut skipped, mut beyond) = (0, 0);
+            for i in 0..4000 {
+                let mut v = || Vec3::new(rnd() - 0.5, rnd() - 0.5, rnd() - 0.5);
+                let (t, a, b) = (v(), v(), v());
+                let link = Iso3::from_parts(
+                    nalgebra::Translation3::from(t * 0.2),
+                    rpy(6.0 * rnd(), 3.0 * rnd(), 6.0 * rnd()),
+                );
+                let g = if i % 2 == 0 {
+                    Geometry::Capsule {
+                        a: a * 0.05,
+                        b: b * 0.05,
+                        radius: 0.008 * rnd(),
+                    }
+                } else {
+                    Geometry::Sphere {
+                        center: a * 0.05,
+                        radius: 0.01 * rnd(),
+                    }
+                };
+                let max_gap = [0.0, 1e-3, 0.01][i % 3];
+                let gap = o.clearance(&g, &link, max_gap).gap;
+                if o.gap_exceeds(&g, &link, max_gap) {
+                    assert!(gap > max_gap, "{name}: skipped at gap {gap} <= {max_gap}");
+                    skipped += 1;
+                }
+                if gap > max_gap + 0.01 {
+                    beyond += 1;
+                }
+            }
+            assert!(
+                skipped * 2 > beyond,
+                "{name}: {skipped} skipped of {beyond} far beyond"
+            );
+        }
     }
 
     proptest::proptest! {
