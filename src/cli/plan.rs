@@ -287,12 +287,15 @@ pub fn run(args: PlanArgs) -> Result<()> {
         .map(|s| s.trim().to_string())
         .filter(|s| !s.is_empty())
         .collect();
-    for o in &objectives {
+    for (i, o) in objectives.iter().enumerate() {
         if metric_by_name(o).is_none() {
             bail!(
                 "unknown objective '{o}' (known: {})",
                 metric_names().join(", ")
             );
+        }
+        if objectives[..i].contains(o) {
+            bail!("objective '{o}' is given twice in --objectives");
         }
     }
     if !graspswarm::mopso::ALGORITHMS.contains(&args.algorithm.as_str()) {

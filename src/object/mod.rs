@@ -188,7 +188,8 @@ impl Object {
     pub fn from_name_or_file(spec: &str, scale: Real) -> Result<Object> {
         if BUILTIN_OBJECTS.contains(&spec) {
             let o = Object::builtin(spec)?;
-            if (scale - 1.0).abs() > 0.0 {
+            // A NaN scale is not 1 and fails `scaled`'s check.
+            if (scale - 1.0).abs() > 0.0 || scale.is_nan() {
                 return o.scaled(scale);
             }
             return Ok(o);
@@ -780,6 +781,12 @@ mod tests {
 
     #[test]
     fn bad_parameters_are_errors() {
+        for scale in [f64::NAN, 0.0, -2.0, f64::INFINITY] {
+            let e = Object::from_name_or_file("sphere", scale)
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains("scale must be positive and finite"), "{e}");
+        }
         assert!(Object::new("s", Shape::Sphere { radius: -1.0 }).is_err());
         assert!(Object::new("s", Shape::Sphere { radius: f64::NAN }).is_err());
         assert!(Object::builtin("sphere")
