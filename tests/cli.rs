@@ -403,6 +403,14 @@ fn plan_without_a_feasible_grasp_says_why() {
     let out = plan(&["--particles", "2", "--seed", "3"]);
     assert!(out.contains("(0 feasible)"), "{out}");
     assert!(out.contains("no feasible grasp: the least infeasible is shown (1 fingertip contacts, at least 3 needed;"), "{out}");
+    // It suggests what else to try: the searched wrist from a fixed one, and back.
+    assert!(out.contains("try other seeds (--seed), other approaches (--approach) or the searched wrist (--wrist free)"), "{out}");
+    let out = plan(&["--particles", "2", "--seed", "3", "--wrist", "free"]);
+    assert!(out.contains("(0 feasible)"), "{out}");
+    assert!(
+        out.contains("the fixed wrist (--wrist fixed) from some --approach"),
+        "{out}"
+    );
     // Four particles: three fingertips on one side, which cannot hold the cube's weight in
     // every direction, and a link in the way.
     let out = plan(&["--particles", "4", "--seed", "1"]);

@@ -455,9 +455,14 @@ pub fn run(args: PlanArgs) -> Result<()> {
             );
         }
         if let (0, Some(g)) = (feasible, records.first()) {
+            let other = if problem.settings().wrist == WristMode::Free {
+                "the fixed wrist (--wrist fixed) from some --approach"
+            } else {
+                "other approaches (--approach) or the searched wrist (--wrist free)"
+            };
             outln!(
                 out,
-                "no feasible grasp: the least infeasible is shown ({}); try other seeds (--seed) or approaches (--approach)",
+                "no feasible grasp: the least infeasible is shown ({}); try other seeds (--seed), {other}",
                 infeasible_reason(g, &objectives, problem.settings().min_contacts)
             );
         }
