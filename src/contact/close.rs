@@ -302,11 +302,15 @@ fn finger_gap(
 ) -> (Real, LinkId) {
     let f = &hand.fingers()[finger];
     let tip = frames.fingertips()[finger];
-    let tip_gap = object.signed_distance(&tip.point) - f.tip.radius;
+    let tip_gap = object.signed_distance_within(&tip.point, max_gap + f.tip.radius) - f.tip.radius;
     let mut best = (tip_gap, LinkId::Fingertip { finger });
     for (k, joint) in f.joints.iter().enumerate() {
         let frame = &frames.links()[f.first_joint() + k];
         for g in &joint.geometry {
+            // Geometry certainly farther than the closest so far cannot replace it.
+            if object.gap_exceeds(g, frame, best.0) {
+                continue;
+            }
             let c = object.clearance(g, frame, max_gap);
             // Within a pad radius of the tip centre, a link touch is the pad's.
             let near_tip = (c.on_geometry - tip.point).norm() <= f.tip.radius + 1e-9;

@@ -48,6 +48,8 @@ pub struct Mesh {
     report: MeshReport,
     /// Translation that was added to the file's (scaled) coordinates.
     offset: Vec3,
+    /// Distance bounds, made on first use.
+    grid: std::sync::OnceLock<super::grid::DistanceGrid>,
 }
 
 impl std::fmt::Debug for Mesh {
@@ -197,7 +199,14 @@ impl Mesh {
             volume: vol,
             report,
             offset: -com,
+            grid: std::sync::OnceLock::new(),
         })
+    }
+
+    /// Lower bounds of the signed distance (see [`super::grid`]), made on first use.
+    pub fn grid(&self) -> &super::grid::DistanceGrid {
+        self.grid
+            .get_or_init(|| super::grid::DistanceGrid::new(self))
     }
 
     /// The parry mesh.

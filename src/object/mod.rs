@@ -23,6 +23,7 @@
 //! assert!((s.normal - Vec3::x()).norm() < 1e-12);
 //! ```
 
+pub mod grid;
 pub mod mesh;
 pub mod mesh_io;
 mod shape;
@@ -338,12 +339,40 @@ impl Object {
         self.query(p).distance
     }
 
-    /// Whether the bounding-sphere bound alone puts link geometry placed at `link` more than
-    /// `max_gap` from the object, when [`Object::clearance`] would report a gap above
-    /// `max_gap` too. Computed in the link's frame (the object's centre moved there once, no
-    /// geometry moved out), with a margin of 1e-12 m over the rounding of either frame, so a
-    /// caller that skips geometry beyond `max_gap` skips exactly what it would skip after
-    /// [`Object::clearance`] and no more. Boxes always answer `false`.
+    /// A lower bound of [`Object::signed_distance`], cheap for meshes (from
+    /// [`grid::DistanceGrid`]; within a grid spacing of the distance near the mesh); the exact
+    /// distance for the other shapes, whose queries are cheap.
+    pub fn signed_distance_bound(&self, p: &Vec3) -> Real {
+        match &self.shape {
+            Shape::Mesh(m) => m.grid().point_bound(&self.to_local(p)),
+            _ => self.query(p).distance,
+        }
+    }
+
+    /// [`Object::signed_distance`] where it is at most `max_gap`, else a lower bound above
+    /// `max_gap` (all that conservative advancement needs).
+    pub fn signed_distance_within(&self, p: &Vec3, max_gap: Real) -> Real {
+        if let Shape::Mesh(m) = &self.shape {
+            let bound = m.grid().point_bound(&self.to_local(p));
+            if bound > max_gap {
+                return bound;
+            }
+        }
+        self.query(p).distance
+    }
+
+    /// A world point in the object frame.
+    pub(crate) fn to_local(&self, p: &Vec3) -> Vec3 {
+        self.rot.tr_mul(&(p - self.pose.translation.vector))
+    }
+
+    /// Whether a cheap bound puts link geometry placed at `link` more than `max_gap` from the
+    /// object, when [`Object::clearance`] would report a gap above `max_gap` too: the
+    /// bounding sphere's, computed in the link's frame (the object's centre moved there once,
+    /// no geometry moved out) with a margin of 1e-12 m over the rounding of either frame, and
+    /// for a mesh its distance grid's ([`grid::DistanceGrid`], which `clearance` reports as
+    /// the gap there). So a caller that skips geometry beyond `max_gap` skips exactly what it
+    /// would skip after [`Object::clearance`] and no more. Boxes always answer `false`.
     pub fn gap_exceeds(&self, g: &Geometry, link: &Iso3, max_gap: Real) -> bool {
         const MARGIN: Real = 1e-12;
         let c = link
@@ -354,7 +383,29 @@ impl Object {
             Geometry::Capsule { a, b, radius } => segment_point_distance(a, b, &c).0 - radius,
             Geometry::Box { .. } => return false,
         };
-        d - self.torque_scale > max_gap + MARGIN
+        if d - self.torque_scale > max_gap + MARGIN {
+            return true;
+        }
+        // A mesh's distance grid bounds far tighter than its bounding sphere.
+        self.mesh_bound(g, link).is_some_and(|b| b > max_gap)
+    }
+
+    /// For a mesh, a lower bound of the signed gap between link geometry (not boxes) placed
+    /// at `link` and the surface, from the distance grid.
+    fn mesh_bound(&self, g: &Geometry, link: &Iso3) -> Option<Real> {
+        let Shape::Mesh(m) = &self.shape else {
+            return None;
+        };
+        let local = |v: &Vec3| self.to_local(&link.transform_point(&Point3::from(*v)).coords);
+        match g {
+            Geometry::Sphere { center, radius } => {
+                Some(m.grid().point_bound(&local(center)) - radius)
+            }
+            Geometry::Capsule { a, b, radius } => {
+                Some(m.grid().segment_bound(&local(a), &local(b)) - radius)
+            }
+            Geometry::Box { .. } => None,
+        }
     }
 
     /// Clearance between link geometry placed at `link` (world from link) and the object.
@@ -393,7 +444,10 @@ impl Object {
                             normal: m.at.normal,
                         }
                     }
-                    _ => self.parry_clearance(g, link, max_gap, &a, &b),
+                    _ => match self.mesh_bound(g, link) {
+                        Some(gap) if gap > max_gap => far(gap, &a, &com),
+                        _ => self.parry_clearance(g, link, max_gap, &a, &b),
+                    },
                 }
             }
             Geometry::Box { pose, half_extents } => {
