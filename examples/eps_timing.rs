@@ -10,6 +10,13 @@ use graspswarm::quality::GraspContext;
 fn main() {
     let cs = graspswarm::contact::sphere_contacts(5, 0.03, 0.3, 0.5);
     let ctx = GraspContext::new(Vec3::zeros(), 0.03);
+    // The first evaluation builds the sampled direction set, once per process.
+    let t = std::time::Instant::now();
+    epsilon(&cs, &ctx, Norm::L1);
+    println!(
+        "first evaluation (building the direction set): {:.1} ms",
+        t.elapsed().as_secs_f64() * 1e3
+    );
     for norm in [Norm::L1, Norm::Linf] {
         let t = std::time::Instant::now();
         let n = 20;

@@ -11,11 +11,11 @@
 //! `h(u) = max(0, max_i h_i(u))` (L1) or `sum_i max(0, h_i(u))` (Linf). The ball radius is
 //! `epsilon = min_{|u| = 1} h(u)`; 0, with `NotForceClosure`, when the origin is not inside.
 //!
-//! The minimisation samples the support function on 2,048 well-spread directions (the signed
+//! The minimisation samples the support function on 4,096 well-spread directions (the signed
 //! axes and a Halton sequence), runs 10 steps of a cheap eta-steepest descent on the sphere
-//! from the best 64 (minus the min-norm element, by Wolfe's algorithm, of the projected
+//! from the best 128 (minus the min-norm element, by Wolfe's algorithm, of the projected
 //! gradients of the pieces within `eta` of the maximum; a piece's gradient is its support
-//! point `G_i f*`), and polishes the best 8 distinct local minima exactly: Newton's method on
+//! point `G_i f*`), and polishes the best 16 distinct local minima exactly: Newton's method on
 //! the stationarity equations for the active structures plausible there (which pieces are
 //! active, which sit at a cone's kink; see `newton`), converging quadratically. Two point
 //! contacts cannot resist the moment about the line through them, so for every pair the
@@ -30,11 +30,14 @@
 //!
 //! Every value is a true boundary distance and a local minimum (the tests check the ray along
 //! the minimiser, solved as a separate SOCP by [`ray_length`], to 1e-6, and that no sampled
-//! ray is shorter). Limits: the support function has many close local minima (1.6e-5 apart on
-//! the example below), so the global one can be missed: over 40 random grasps (3-5 contacts,
-//! hard and soft) the worst value is 4e-16 (L1) and 3e-9 (Linf) relative above a search with
-//! 4 times the samples and descents, 6 times the steps and 3 times the polishes; one
-//! evaluation takes 0.7-1.4 ms.
+//! ray is shorter). Limits: the support function can have many close local minima (on the
+//! five-contact example below, five within 1.5% of the smallest, the nearest 1.6e-5 above),
+//! so the global one can be missed: over 1,500 random rigid motions of that grasp 0.6% of the
+//! values are 1.6e-5 above the smallest, and of a flatter one (tilt 0.1, mu 0.8) 0.2% are up
+//! to 3.7e-4 above (with half this effort, 6.8% and 2.5%). Over 40 random grasps (3-5
+//! contacts, hard and soft) no value is more than 1e-6 above a search with twice the samples
+//! and descents, 6 times the steps and 1.5 times the polishes. One evaluation of five contacts
+//! takes 1.1-1.4 ms (the first of a process also builds the direction set, 8 ms).
 //!
 //! ```
 //! use graspswarm::contact::{Contact, ContactModel};
@@ -570,10 +573,10 @@ fn pair_directions(ws: &[ContactWrenches]) -> Vec<V6> {
 }
 
 /// Directions sampled, descents run, and exact polishes made.
-const SAMPLES: usize = 2048;
-const DESCENTS: usize = 64;
+const SAMPLES: usize = 4096;
+const DESCENTS: usize = 128;
 const DESCENT_STEPS: usize = 10;
-const POLISHES: usize = 8;
+const POLISHES: usize = 16;
 
 /// The Ferrari-Canny radius and its minimising direction: the support function on
 /// [`SAMPLES`] directions, cheap descents from the best [`DESCENTS`], exact polishes of the
@@ -871,9 +874,10 @@ mod tests {
             let mut moved: Vec<Contact> = cs.iter().map(|c| Contact { point: iso.transform_point(&Point3::from(c.point)).coords, normal: iso.rotation * c.normal, ..*c }).collect();
             moved.rotate_left(shift);
             let e1 = epsilon(&moved, &GraspContext::new(iso.translation.vector, 0.03), Norm::L1).0;
-            // Close local minima (1.6e-5 apart here) can trade places under rotation, since
-            // the start directions are fixed in the world frame.
-            prop_assert!((e0 - e1).abs() <= 1e-4 * e0, "{e0} vs {e1}");
+            // The start directions are fixed in the world frame, so close local minima can
+            // trade places under a rigid motion: 1.6e-5 above the smallest here, for 0.6% of
+            // 1,500 random motions (6.8% with half the search effort).
+            prop_assert!((e0 - e1).abs() <= 5e-5 * e0, "{e0} vs {e1}");
         }
     }
 }
@@ -959,13 +963,21 @@ mod sweep_tests {
         }
     }
 
-    /// Twenty rotations of one grasp: every value lies within 1e-4 of the smallest found (the
-    /// multi-start can settle in a slightly higher local minimum, never far).
+    /// Forty rotations of each of two grasps with many close local minima: every value lies
+    /// within 1e-6 of the smallest found. A regression test of the search effort: with half
+    /// of it some of these rotations settle in local minima 1.6e-5 above (over 1,500 random
+    /// motions, 6.8% and 2.5% of the values miss the smallest, by up to 3.7e-4; with the
+    /// default effort 0.6% and 0.2%).
     #[test]
     fn rotations_agree_within_the_documented_tolerance() {
-        let cs = crate::contact::sphere_contacts(5, 0.03, 0.3, 0.5);
+        for (tilt, mu) in [(0.3, 0.5), (0.1, 0.8)] {
+            rotations_agree(&crate::contact::sphere_contacts(5, 0.03, tilt, mu));
+        }
+    }
+
+    fn rotations_agree(cs: &[Contact]) {
         let mut rnd = lcg(5);
-        let values: Vec<f64> = (0..20)
+        let values: Vec<f64> = (0..40)
             .map(|_| {
                 let iso = Iso3::from_parts(
                     na::Translation3::new(0.2, -0.1, 0.5),
@@ -989,7 +1001,7 @@ mod sweep_tests {
             .collect();
         let best = values.iter().copied().fold(f64::INFINITY, f64::min);
         for v in &values {
-            assert!((v - best) / best <= 1e-4, "{v} vs {best}");
+            assert!((v - best) / best <= 1e-6, "{v} vs {best}");
         }
     }
 }
@@ -1035,8 +1047,8 @@ mod search_tests {
         out
     }
 
-    /// The default search against one with 4 times the samples, 4 times the descents, 6
-    /// times the steps and 3 times the polishes, on random grasps: within 1e-6 relative.
+    /// The default search against one with twice the samples and descents, 6 times the steps
+    /// and 1.5 times the polishes, on random grasps: within 1e-6 relative.
     #[test]
     fn default_search_matches_a_much_larger_one() {
         let gs = grasps();
