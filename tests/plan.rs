@@ -109,6 +109,38 @@ fn same_front_for_any_thread_count() {
     assert_eq!(a.archive, b.archive);
 }
 
+/// A mesh with the searched wrist: the mesh's distance grid is first needed inside the
+/// parallel evaluation (the fixed wrist's placement search would make it before), and the
+/// run ends with the same archive on one thread and on two.
+#[test]
+fn mesh_grid_made_inside_the_parallel_evaluation() {
+    let apple = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/objects/013_apple.stl");
+    let make = || {
+        let settings = GraspSettings {
+            wrist: graspswarm::grasp::WristMode::Free,
+            objectives: vec!["stability".into()],
+            ..Default::default()
+        };
+        let object = Object::from_mesh_file(apple, 1.0).unwrap();
+        GraspProblem::new(human_hand(), object, settings).unwrap()
+    };
+    let alg = Smpso {
+        params: graspswarm::mopso::SmpsoParams {
+            swarm_size: 16,
+            ..Default::default()
+        },
+    };
+    // A fresh problem (and grid) for each thread count.
+    let one = Driver::new(Termination::iterations(2));
+    let two = Driver {
+        threads: 2,
+        ..one.clone()
+    };
+    let a = one.run(&alg, &make(), 5, &mut []).1;
+    let b = two.run(&alg, &make(), 5, &mut []).1;
+    assert_eq!(a.archive, b.archive);
+}
+
 #[test]
 fn paper_pso_regenerates_identically_for_any_thread_count() {
     // Each particle regenerates from its own generator right after its evaluation, so the

@@ -45,7 +45,8 @@ pub struct DistanceGrid {
 
 impl DistanceGrid {
     /// The grid of `mesh`: spacing 1/32 of its bounding box's longest side, 2 cm of padding;
-    /// the nodes' exact distances computed in parallel (the same values for any thread count).
+    /// the nodes' exact distances computed in parallel outside rayon tasks (the same values
+    /// either way).
     pub fn new(mesh: &Mesh) -> DistanceGrid {
         let (lo, hi) = mesh.aabb();
         let e = hi - lo;
@@ -55,14 +56,19 @@ impl DistanceGrid {
         let dims: [usize; 3] =
             std::array::from_fn(|k| (span[k] / spacing).ceil().max(1.0) as usize + 1);
         let (nx, ny) = (dims[0], dims[1]);
-        let values: Vec<Real> = (0..dims[0] * dims[1] * dims[2])
-            .into_par_iter()
-            .map(|i| {
-                let (x, y, z) = (i % nx, (i / nx) % ny, i / (nx * ny));
-                let q = origin + Vec3::new(x as Real, y as Real, z as Real) * spacing;
-                mesh.query(&q).0
-            })
-            .collect();
+        let node = |i: usize| {
+            let (x, y, z) = (i % nx, (i / nx) % ny, i / (nx * ny));
+            let q = origin + Vec3::new(x as Real, y as Real, z as Real) * spacing;
+            mesh.query(&q).0
+        };
+        let count = dims[0] * dims[1] * dims[2];
+        // In parallel, except inside a rayon task: the grid is made on first use, so a worker
+        // waiting for parallel nodes could steal another task that needs this very grid.
+        let values: Vec<Real> = if rayon::current_thread_index().is_none() {
+            (0..count).into_par_iter().map(node).collect()
+        } else {
+            (0..count).map(node).collect()
+        };
         DistanceGrid {
             origin,
             spacing,
