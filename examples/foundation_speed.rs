@@ -112,6 +112,25 @@ fn main() {
         },
         500,
     );
+    // The same closing onto the apple mesh (its distance grid is made by the first batch,
+    // which the median leaves out).
+    let close_mesh = median_ns(
+        || {
+            d.copy_from_slice(&zero);
+            closer
+                .close_all(
+                    &hand,
+                    &mut d,
+                    &Iso3::identity(),
+                    &apple,
+                    &opts,
+                    &mut frames,
+                    &mut out,
+                )
+                .unwrap();
+        },
+        50,
+    );
     println!("graspswarm foundation speed (median of 15 batches, one thread)");
     row("FK, human hand (15 DOF + 6 wrist DOF)", fk, 1_000.0);
     row(
@@ -128,5 +147,10 @@ fn main() {
         "close 5 fingers onto the sphere (first touch)",
         close,
         20_000.0,
+    );
+    println!(
+        "{:<48} {:>10.3} us   (no target)",
+        "close 5 fingers onto the 2,000-tri mesh",
+        close_mesh / 1e3
     );
 }
