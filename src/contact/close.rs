@@ -176,7 +176,16 @@ impl Closer {
             }
         }
         let start = &self.start;
-        let reach_gap = tol.max(1e-3) * 10.0;
+        // Gaps up to this are exact, larger ones may be lower bounds (which keep each step
+        // safe, only shorter). A mesh's exact capsule distance costs a BVH walk growing with
+        // this margin while its distance grid bounds the rest: three tolerances (half the
+        // closing time onto the 2,000-triangle apple); primitives' exact distances are cheap.
+        let reach_gap = tol.max(1e-3)
+            * if matches!(object.shape(), crate::object::Shape::Mesh(_)) {
+                3.0
+            } else {
+                10.0
+            };
         let eval = |s: Real, dofs: &mut [Real], frames: &mut HandFrames| {
             for (i, d) in hand.dofs().iter().enumerate() {
                 if d.finger == finger {
