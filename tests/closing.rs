@@ -10,10 +10,14 @@ use graspswarm::math::{Iso3, Vec3};
 use graspswarm::object::Object;
 
 fn close(name: &str, at: Vec3) -> (Vec<CloseOutcome>, graspswarm::contact::ContactReport) {
-    let hand = human_hand();
     let obj = Object::builtin(name)
         .unwrap()
         .with_pose(Iso3::translation(at.x, at.y, at.z));
+    close_onto(&obj)
+}
+
+fn close_onto(obj: &Object) -> (Vec<CloseOutcome>, graspswarm::contact::ContactReport) {
+    let hand = human_hand();
     let mut closer = Closer::new(&hand);
     let mut frames = hand.new_frames();
     let mut dofs = hand.zero_pose().dofs;
@@ -24,7 +28,7 @@ fn close(name: &str, at: Vec3) -> (Vec<CloseOutcome>, graspswarm::contact::Conta
             &hand,
             &mut dofs,
             &Iso3::identity(),
-            &obj,
+            obj,
             &opts,
             &mut frames,
             &mut out,
@@ -32,7 +36,7 @@ fn close(name: &str, at: Vec3) -> (Vec<CloseOutcome>, graspswarm::contact::Conta
         .unwrap();
     // The closed configuration is valid and detection sees what closing reported.
     hand.check_dofs(&dofs).unwrap();
-    let report = detect_contacts(&hand, &frames, &obj, &ContactOptions::default());
+    let report = detect_contacts(&hand, &frames, obj, &ContactOptions::default());
     (out, report)
 }
 
@@ -59,6 +63,49 @@ fn five_fingertip_grasps_on_the_paper_objects() {
             assert!(c.normal.dot(&(at - c.point)) > 0.0, "{name}");
             assert!((c.mu - 0.5).abs() < 1e-15);
         }
+    }
+}
+
+/// Onto a mesh, closing takes lower bounds (the distance grid) for far gaps and exact ones
+/// only within three tolerances: the fingers still stop at the exact first touch, which
+/// detection sees, with nothing penetrating.
+#[test]
+fn closing_onto_a_mesh_stops_at_the_exact_first_touch() {
+    let apple = Object::from_mesh_file(
+        concat!(env!("CARGO_MANIFEST_DIR"), "/assets/objects/013_apple.stl"),
+        1.0,
+    )
+    .unwrap();
+    for at in [Vec3::new(0.08, 0.0, 0.07), Vec3::new(0.09, 0.01, 0.06)] {
+        let obj = apple.clone().with_pose(Iso3::translation(at.x, at.y, at.z));
+        let (out, report) = close_onto(&obj);
+        let tips = out.iter().filter(|o| o.is_fingertip()).count();
+        let touches = out
+            .iter()
+            .filter(|o| {
+                matches!(
+                    o,
+                    CloseOutcome::Fingertip { .. } | CloseOutcome::Link { .. }
+                )
+            })
+            .count();
+        assert!(tips >= 2 && touches == 5, "{at:?}: {out:?}");
+        for o in &out {
+            match o {
+                CloseOutcome::Fingertip { gap, .. } => {
+                    assert!(gap.abs() <= 1e-6, "{at:?}: first-touch gap {gap}")
+                }
+                // A link that touched first is seen touching (its fingertip may be within the
+                // tolerance too, and then counts as a contact).
+                CloseOutcome::Link { link, .. } => assert!(
+                    report.link_contacts.iter().any(|h| h.link == *link),
+                    "{at:?}: {link:?} not seen in {report:?}"
+                ),
+                _ => {}
+            }
+        }
+        assert!(report.contacts.len() >= tips, "{at:?}: {report:?}");
+        assert!(report.penetrations.is_empty(), "{at:?}: {report:?}");
     }
 }
 
