@@ -95,42 +95,24 @@ fn main() {
         || detect_fingertips_into(&hand, &frames, &apple, &copts, &mut report),
         2_000,
     );
-    let close = median_ns(
-        || {
-            d.copy_from_slice(&zero);
-            closer
-                .close_all(
-                    &hand,
-                    &mut d,
-                    &Iso3::identity(),
-                    &sphere,
-                    &opts,
-                    &mut frames,
-                    &mut out,
-                )
-                .unwrap();
-        },
-        500,
-    );
+    let mut close_onto = |obj: &Object| {
+        d.copy_from_slice(&zero);
+        closer
+            .close_all(
+                &hand,
+                &mut d,
+                &Iso3::identity(),
+                obj,
+                &opts,
+                &mut frames,
+                &mut out,
+            )
+            .unwrap();
+    };
+    let close = median_ns(|| close_onto(&sphere), 500);
     // The same closing onto the apple mesh (its distance grid is made by the first batch,
     // which the median leaves out).
-    let close_mesh = median_ns(
-        || {
-            d.copy_from_slice(&zero);
-            closer
-                .close_all(
-                    &hand,
-                    &mut d,
-                    &Iso3::identity(),
-                    &apple,
-                    &opts,
-                    &mut frames,
-                    &mut out,
-                )
-                .unwrap();
-        },
-        50,
-    );
+    let close_mesh = median_ns(|| close_onto(&apple), 50);
     println!("graspswarm foundation speed (median of 15 batches, one thread)");
     row("FK, human hand (15 DOF + 6 wrist DOF)", fk, 1_000.0);
     row(
