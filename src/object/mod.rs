@@ -410,8 +410,8 @@ impl Object {
 
     /// Clearance between link geometry placed at `link` (world from link) and the object.
     /// Exact when the gap is at most `max_gap`; beyond, `gap` is a lower bound (from the
-    /// bounding spheres or, for convex shapes, the tangents of the distance along a capsule's
-    /// axis), which is all conservative advancement needs.
+    /// bounding spheres, for convex shapes the tangents of the distance along a capsule's
+    /// axis, for meshes the distance grid), which is all conservative advancement needs.
     pub fn clearance(&self, g: &Geometry, link: &Iso3, max_gap: Real) -> Clearance {
         let com = self.center_of_mass();
         let tp = |v: &Vec3| link.transform_point(&Point3::from(*v)).coords;
