@@ -115,14 +115,9 @@ impl DistanceGrid {
         bound
     }
 
-    /// Nodes in the grid.
-    pub fn len(&self) -> usize {
-        self.values.len()
-    }
-
-    /// Whether the grid has no nodes (never: it has at least one).
-    pub fn is_empty(&self) -> bool {
-        self.values.is_empty()
+    /// Distance between neighbouring nodes (m).
+    pub fn spacing(&self) -> Real {
+        self.spacing
     }
 }
 
@@ -150,7 +145,7 @@ mod tests {
             let Shape::Mesh(m) = o.shape() else {
                 unreachable!()
             };
-            let spacing = m.extents().max() / 32.0;
+            let spacing = m.grid().spacing();
             let c = o.center_of_mass();
             let (mut near, mut inside) = (0, 0);
             for i in 0..1000 {
