@@ -143,6 +143,8 @@ struct Posed {
     fingers: Vec<FingerReport>,
     palm: Vec<LinkHit>,
     palm_touch: Vec<LinkHit>,
+    /// Per finger: posed again by the current call (a buffer).
+    changed: Vec<bool>,
 }
 
 /// Everything about one evaluated decision vector.
@@ -441,6 +443,7 @@ impl Problem for GraspProblem {
                 fingers: vec![FingerReport::default(); self.hand.fingers().len()],
                 palm: Vec::new(),
                 palm_touch: Vec::new(),
+                changed: vec![false; self.hand.fingers().len()],
             },
         }
     }
@@ -622,15 +625,17 @@ impl GraspProblem {
             let (pen, touch) = (&mut p.palm, &mut p.palm_touch);
             detect_palm_into(&self.hand, &ws.frames, &self.object, copts, pen, touch);
         }
-        for (fi, report) in p.fingers.iter_mut().enumerate() {
-            let changed = moved
-                || self.hand.fingers()[fi].joints.iter().any(|j| {
+        for (c, f) in p.changed.iter_mut().zip(self.hand.fingers()) {
+            *c = moved
+                || f.joints.iter().any(|j| {
                     let d = j.drive.dof;
                     p.dofs[d].to_bits() != ws.dofs[d].to_bits()
                 });
-            if changed {
-                self.hand
-                    .forward_finger_unchecked(fi, &ws.dofs, &mut ws.frames);
+        }
+        self.hand
+            .forward_fingers_unchecked(&p.changed, &ws.dofs, &mut ws.frames);
+        for (fi, report) in p.fingers.iter_mut().enumerate() {
+            if p.changed[fi] {
                 detect_finger_into(&self.hand, &ws.frames, &self.object, copts, fi, report);
             }
         }

@@ -38,10 +38,10 @@ pub struct TipFrame {
 pub struct HandFrames {
     palm: Iso3,
     /// `palm * base` of every finger (set with the palm).
-    bases: Vec<Iso3>,
-    links: Vec<Iso3>,
-    joint_values: Vec<Real>,
-    tips: Vec<TipFrame>,
+    pub(super) bases: Vec<Iso3>,
+    pub(super) links: Vec<Iso3>,
+    pub(super) joint_values: Vec<Real>,
+    pub(super) tips: Vec<TipFrame>,
 }
 
 impl HandFrames {
@@ -127,6 +127,15 @@ fn dh_step(t: &Iso3, a: Real, d: Real, angle: Real, (cb, sb): (Real, Real)) -> I
     Iso3::from_parts(na::Translation3::from(moved), Rot3::new_unchecked(q))
 }
 
+/// The fingertip site of `f` mapped by its last link frame `t`.
+#[inline]
+pub(super) fn tip_frame(f: &super::Finger, t: &Iso3) -> TipFrame {
+    TipFrame {
+        point: t.transform_point(&Point3::from(f.tip.point)).coords,
+        normal: t.rotation * f.tip.normal.into_inner(),
+    }
+}
+
 impl Hand {
     /// Buffers sized for this hand.
     pub fn new_frames(&self) -> HandFrames {
@@ -181,9 +190,7 @@ impl Hand {
     /// Forward kinematics without checks (the caller guarantees a valid configuration).
     pub fn forward_unchecked(&self, dofs: &[Real], wrist: &Iso3, out: &mut HandFrames) {
         self.set_palm_unchecked(wrist, out);
-        for fi in 0..self.fingers.len() {
-            self.forward_finger_unchecked(fi, dofs, out);
-        }
+        self.forward_all_fingers_unchecked(dofs, out);
     }
 
     /// Set the palm frame only (the fingers' frames then follow from
@@ -218,10 +225,7 @@ impl Hand {
             *value = q;
             *link = t;
         }
-        out.tips[finger] = TipFrame {
-            point: t.transform_point(&Point3::from(f.tip.point)).coords,
-            normal: t.rotation * f.tip.normal.into_inner(),
-        };
+        out.tips[finger] = tip_frame(f, &t);
     }
 
     /// World axis and a world point on it (the joint's origin) of joint `k` of `finger`: the

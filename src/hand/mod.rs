@@ -21,6 +21,7 @@
 mod file;
 pub mod human;
 mod kinematics;
+mod lanes;
 
 pub use file::{
     DhParams, DriveDesc, FingerDesc, FingertipDesc, GeometryDesc, HandDescription, JointDesc,
@@ -182,6 +183,8 @@ pub struct Hand {
     joint_count: usize,
     /// Per joint (flat order): `(cos, sin)` of half the DH twist, precomputed for FK.
     half_twist: Vec<(Real, Real)>,
+    /// The joints by lane, when the fingers can be posed together ([`lanes`]).
+    lanes: Option<lanes::LanePlan>,
 }
 
 /// A hand configuration: driven variables (rad) and the wrist pose (world from palm).
@@ -353,7 +356,8 @@ impl Hand {
                 }
                 JointFrame::Axis { .. } => (1.0, 0.0),
             })
-            .collect();
+            .collect::<Vec<_>>();
+        let lanes = lanes::LanePlan::new(&fingers, &half_twist);
         Ok(Hand {
             name,
             palm_geometry,
@@ -361,6 +365,7 @@ impl Hand {
             dofs,
             joint_count: first,
             half_twist,
+            lanes,
         })
     }
 }
