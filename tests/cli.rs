@@ -438,3 +438,43 @@ fn plan_without_a_feasible_grasp_says_why() {
         "{out}"
     );
 }
+
+/// `--approach auto` (the default): the palm faces down a mesh (resting z up) and 45 degrees
+/// down the built-in shapes; an explicit direction is taken as given.
+#[test]
+fn default_approach_is_straight_down_for_meshes() {
+    let banana = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/objects/011_banana.stl");
+    let out = temp("approach.json", b"");
+    let palm_z = |extra: &[&str]| {
+        let o = out.to_str().unwrap();
+        let mut args = vec!["plan", "--particles", "8", "--iterations", "1", "--no-db"];
+        args.extend_from_slice(&["--quiet", "--objectives", "stability", "--out", o]);
+        args.extend_from_slice(extra);
+        let (code, _, err) = run(&args);
+        assert_eq!(code, 0, "{err}");
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+        let q: Vec<f64> = v["grasps"][0]["wrist"]["quat_wxyz"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
+        let (w, x, y, z) = (q[0], q[1], q[2], q[3]);
+        [
+            2.0 * (x * z + w * y),
+            2.0 * (y * z - w * x),
+            1.0 - 2.0 * (x * x + y * y),
+        ]
+    };
+    let near = |a: [f64; 3], b: [f64; 3]| (0..3).all(|i| (a[i] - b[i]).abs() < 1e-12);
+    let h = std::f64::consts::FRAC_1_SQRT_2;
+    assert!(near(palm_z(&["--object", banana]), [0.0, 0.0, -1.0]));
+    assert!(near(palm_z(&["--object", "cube"]), [0.0, h, -h]));
+    let given = palm_z(&["--object", banana, "--approach", "0,1,-1"]);
+    assert!(near(given, [0.0, h, -h]), "{given:?}");
+    assert!(near(
+        palm_z(&["--object", "cube", "--approach=1,0,0"]),
+        [1.0, 0.0, 0.0]
+    ));
+}

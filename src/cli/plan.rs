@@ -44,9 +44,10 @@ pub struct PlanArgs {
     /// Wrist: fixed (approach along --approach) or free (searched).
     #[arg(long, default_value = "fixed", value_parser = ["fixed", "free"])]
     wrist: String,
-    /// Approach direction for the fixed wrist, `x,y,z` (hand toward object; the default is
-    /// from above at 45 degrees, `0,0,-1` is straight down).
-    #[arg(long, default_value = "0,1,-1", allow_hyphen_values = true)]
+    /// Approach direction for the fixed wrist, `x,y,z` (hand toward object), or `auto`: from
+    /// above at 45 degrees (`0,1,-1`) for the built-in shapes, straight down (`0,0,-1`) for
+    /// meshes.
+    #[arg(long, default_value = "auto", allow_hyphen_values = true)]
     approach: String,
     /// Contact mode: close (fingers close to first touch) or paper (fingertips as placed).
     #[arg(long, default_value = "close", value_parser = ["close", "paper"])]
@@ -311,17 +312,20 @@ pub fn run(args: PlanArgs) -> Result<()> {
             args.tasks
         );
     };
-    let a = super::parse_list(&args.approach, "--approach")?;
-    if a.len() != 3 || Vec3::new(a[0], a[1], a[2]).norm() < 1e-12 {
-        bail!("--approach needs a non-zero x,y,z");
-    }
+    let approach = if args.approach.trim() == "auto" {
+        graspswarm::grasp::default_approach(&object)
+    } else {
+        let a = super::parse_list(&args.approach, "--approach")?;
+        if a.len() != 3 || Vec3::new(a[0], a[1], a[2]).norm() < 1e-12 {
+            bail!("--approach needs a non-zero x,y,z or auto");
+        }
+        UnitVec3::new_normalize(Vec3::new(a[0], a[1], a[2]))
+    };
     let settings = GraspSettings {
         wrist: if args.wrist == "free" {
             WristMode::Free
         } else {
-            WristMode::Fixed {
-                approach: UnitVec3::new_normalize(Vec3::new(a[0], a[1], a[2])),
-            }
+            WristMode::Fixed { approach }
         },
         contacts: if args.contact_mode == "paper" {
             ContactMode::Paper

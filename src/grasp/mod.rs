@@ -57,6 +57,29 @@ pub enum WristMode {
 /// fingertips reach two faces.
 pub const DEFAULT_APPROACH: [Real; 3] = [0.0, 1.0, -1.0];
 
+/// The default approach for meshes: straight down. A real object's mesh is stored in its
+/// resting pose, z up (the YCB and robosuite meshes are), where a top-down grasp is the
+/// usual one; from 45 degrees the hand meets a long object lying flat (a banana, a marker, a
+/// loaf) along its long side and closes on nothing it can hold.
+pub const MESH_APPROACH: [Real; 3] = [0.0, 0.0, -1.0];
+
+/// The default approach for `object`: [`MESH_APPROACH`] for meshes, [`DEFAULT_APPROACH`] for
+/// the built-in shapes.
+///
+/// ```
+/// use graspswarm::grasp::{default_approach, DEFAULT_APPROACH};
+/// use graspswarm::object::Object;
+/// let a = default_approach(&Object::builtin("cube").unwrap());
+/// assert!((a.y - DEFAULT_APPROACH[1] / 2f64.sqrt()).abs() < 1e-15);
+/// ```
+pub fn default_approach(object: &Object) -> UnitVec3 {
+    let a = match object.shape() {
+        crate::object::Shape::Mesh(_) => MESH_APPROACH,
+        _ => DEFAULT_APPROACH,
+    };
+    UnitVec3::new_normalize(Vec3::from(a))
+}
+
 /// How contacts arise.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ContactMode {
