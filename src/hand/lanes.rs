@@ -1,13 +1,15 @@
-//! Forward kinematics of every finger at once, one finger per lane of fixed-width arrays, for
-//! hands whose fingers are chains of the same number of Denavit-Hartenberg joints (the
-//! paper's hand: five fingers of four joints).
+//! Forward kinematics of up to four fingers at once, one finger per lane of fixed-width
+//! arrays, for consecutive fingers that are chains of the same number of Denavit-Hartenberg
+//! joints (the paper's hand: the thumb and three fingers together, the little finger alone).
 //!
-//! Each lane-wise operation compiles to packed SIMD (AVX2 where the processor has it, chosen
-//! at run time; SSE2 otherwise), so posing five fingers costs about what two cost one at a
-//! time. Every lane performs exactly the operations of the one-finger path
-//! ([`Hand::forward_finger_unchecked`]: the same products and sums in the same order, no
-//! fused multiply-add), so the frames are the same bits whichever path computes them, and a
-//! search's results do not depend on which fingers were posed together (tested).
+//! Where the processor has AVX2 (checked at run time) a kernel in its intrinsics poses the
+//! four lanes in one register each: about 1,300 instructions for four fingers of four joints,
+//! against 940 for one finger alone. Elsewhere the portable lanes (arrays the compiler
+//! vectorises as it can) do the same. Every lane performs exactly the operations of the
+//! one-finger path ([`Hand::forward_finger_unchecked`]: the same products and sums in the
+//! same order, no fused multiply-add), so the frames are the same bits whichever path
+//! computes them, and a search's results do not depend on which fingers were posed together
+//! (tested).
 
 // Lane-wise arithmetic reads best with lane indices.
 #![allow(clippy::needless_range_loop)]
@@ -16,9 +18,9 @@ use super::{Finger, Hand, JointFrame};
 use crate::math::{Iso3, Real, Rot3};
 use nalgebra as na;
 
-/// Fingers posed together (a hand with more, or with fingers of different lengths, poses
-/// them one at a time).
-pub(crate) const LANES: usize = 8;
+/// Fingers posed together: four, so that a frame (seven values) and the temporaries of a
+/// joint step fit the sixteen AVX2 registers.
+pub(crate) const LANES: usize = 4;
 
 /// One value per finger.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -86,19 +88,42 @@ struct JointLanes {
     dof: [usize; LANES],
 }
 
-/// The hand's joints laid out by lane, when every finger is a chain of the same number of DH
-/// joints and there are at most [`LANES`] fingers.
+/// Up to [`LANES`] consecutive fingers posed together: chains of the same number of DH
+/// joints.
 #[derive(Debug, Clone, PartialEq)]
-pub(crate) struct LanePlan {
+struct Group {
+    /// Its first finger and first joint (flat order); finger `first + l` has the joints
+    /// `first_joint + l n..first_joint + (l + 1) n`.
+    first: usize,
+    first_joint: usize,
     fingers: usize,
     joints: Vec<JointLanes>,
 }
 
+/// The hand's fingers in groups of [`LANES`] consecutive ones; a group whose fingers are
+/// chains of the same number of DH joints is posed together (a finger left alone, or in a
+/// group that does not fit, one at a time).
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct LanePlan {
+    groups: Vec<Group>,
+}
+
 impl LanePlan {
-    /// `None` for hands the lanes do not fit. Unused lanes pose a zero-length chain.
+    /// `None` when no group fits. Unused lanes pose a zero-length chain.
     pub(crate) fn new(fingers: &[Finger], half_twist: &[(Real, Real)]) -> Option<LanePlan> {
+        let groups: Vec<Group> = fingers
+            .chunks(LANES)
+            .enumerate()
+            .filter_map(|(g, chunk)| Group::new(g * LANES, chunk, half_twist))
+            .collect();
+        (!groups.is_empty()).then_some(LanePlan { groups })
+    }
+}
+
+impl Group {
+    fn new(first: usize, fingers: &[Finger], half_twist: &[(Real, Real)]) -> Option<Group> {
         let n = fingers.first()?.joints.len();
-        if fingers.len() < 2 || fingers.len() > LANES || n == 0 {
+        if fingers.len() < 2 || n == 0 {
             return None;
         }
         if fingers.iter().any(|f| {
@@ -133,7 +158,9 @@ impl LanePlan {
                 jl
             })
             .collect();
-        Some(LanePlan {
+        Some(Group {
+            first,
+            first_joint: fingers[0].first_joint,
             fingers: fingers.len(),
             joints,
         })
@@ -182,8 +209,9 @@ fn sin_cos(x: L) -> (L, L) {
         out.1 .0[i] = Real::from_bits(c2 ^ flip);
     }
     // The scalar path's own test (`|x| >= 1e5` or NaN).
-    let outside = |v: Real| v.abs() >= 1e5 || v.is_nan();
-    if x.0.iter().any(|v| outside(*v)) {
+    let outside = |v: Real| (v.abs() >= 1e5) | v.is_nan();
+    let any = x.0.iter().fold(false, |a, v| a | outside(*v));
+    if any {
         for i in 0..LANES {
             if outside(x.0[i]) {
                 (out.0 .0[i], out.1 .0[i]) = crate::math::sin_cos(x.0[i]);
@@ -206,10 +234,10 @@ struct FrameLanes {
 /// The chain of every lane; writes the links (and joint values) of the fingers in `changed`.
 #[inline(always)]
 fn forward_body(
-    plan: &LanePlan,
+    plan: &Group,
     dofs: &[Real],
     bases: &[Iso3],
-    changed: &[bool],
+    changed: u32,
     links: &mut [Iso3],
     values: &mut [Real],
 ) {
@@ -260,9 +288,8 @@ fn forward_body(
             p: moved,
         };
         for l in 0..plan.fingers {
-            if changed[l] {
-                // Finger `l`'s joints are `l * n..(l + 1) * n` in flat order.
-                let i = l * n + k;
+            if changed & (1 << l) != 0 {
+                let i = plan.first_joint + l * n + k;
                 values[i] = q.0[l];
                 links[i] = Iso3::from_parts(
                     na::Translation3::new(moved[0].0[l], moved[1].0[l], moved[2].0[l]),
@@ -273,17 +300,199 @@ fn forward_body(
     }
 }
 
+/// [`forward_body`] in AVX2 intrinsics (the compiler pairs the portable lanes two by two):
+/// the same operations in the same order, so the same bits (tested against both).
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn forward_avx2(
-    plan: &LanePlan,
-    dofs: &[Real],
-    bases: &[Iso3],
-    changed: &[bool],
-    links: &mut [Iso3],
-    values: &mut [Real],
-) {
-    forward_body(plan, dofs, bases, changed, links, values)
+mod avx2 {
+    use super::{na, Group, Iso3, Real, Rot3, L, LANES};
+    use std::arch::x86_64::*;
+
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn set(v: Real) -> __m256d {
+        _mm256_set1_pd(v)
+    }
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn ld(l: &L) -> __m256d {
+        _mm256_setr_pd(l.0[0], l.0[1], l.0[2], l.0[3])
+    }
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn lanes(v: __m256d) -> [Real; LANES] {
+        let mut out = [0.0; LANES];
+        // SAFETY: `out` holds exactly the four doubles the store writes.
+        unsafe { _mm256_storeu_pd(out.as_mut_ptr(), v) };
+        out
+    }
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn add(a: __m256d, b: __m256d) -> __m256d {
+        _mm256_add_pd(a, b)
+    }
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn sub(a: __m256d, b: __m256d) -> __m256d {
+        _mm256_sub_pd(a, b)
+    }
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn mul(a: __m256d, b: __m256d) -> __m256d {
+        _mm256_mul_pd(a, b)
+    }
+
+    /// `super::sin_cos`.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    #[allow(clippy::excessive_precision)] // fdlibm's coefficients as `math::sin_cos` prints them
+    fn sin_cos(x: __m256d) -> (__m256d, __m256d) {
+        const PIO2_1: Real = 1.570_796_326_734_125_614_17;
+        const PIO2_1T: Real = 6.077_100_506_506_192_249_32e-11;
+        const ROUND: Real = 6_755_399_441_055_744.0;
+        let rounded = add(mul(x, set(std::f64::consts::FRAC_2_PI)), set(ROUND));
+        let k = sub(rounded, set(ROUND));
+        let r = sub(sub(x, mul(k, set(PIO2_1))), mul(k, set(PIO2_1T)));
+        let z = mul(r, r);
+        let sr = add(
+            set(8.333_333_333_322_489_461_24e-3),
+            mul(
+                z,
+                add(
+                    set(-1.984_126_982_985_794_931_34e-4),
+                    mul(
+                        z,
+                        add(
+                            set(2.755_731_370_707_006_767_89e-6),
+                            mul(
+                                z,
+                                add(
+                                    set(-2.505_076_025_340_686_341_95e-8),
+                                    mul(z, set(1.589_690_995_211_550_102_21e-10)),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let s = add(
+            r,
+            mul(
+                mul(z, r),
+                add(set(-1.666_666_666_666_663_243_48e-1), mul(z, sr)),
+            ),
+        );
+        let mut cr = add(
+            set(2.087_572_321_298_174_827_90e-9),
+            mul(z, set(-1.135_964_755_778_819_482_65e-11)),
+        );
+        for c in [
+            -2.755_731_435_139_066_330_35e-7,
+            2.480_158_728_947_672_941_78e-5,
+            -1.388_888_888_887_410_957_49e-3,
+            4.166_666_666_666_660_190_37e-2,
+        ] {
+            cr = add(set(c), mul(z, cr));
+        }
+        let cr = mul(z, cr);
+        let hz = mul(set(0.5), z);
+        let w = sub(set(1.0), hz);
+        let c = add(w, add(sub(sub(set(1.0), w), hz), mul(z, cr)));
+        // The quadrant from the low bits of `rounded`, as in `super::sin_cos`.
+        let q = _mm256_castpd_si256(rounded);
+        let odd = _mm256_sub_epi64(
+            _mm256_setzero_si256(),
+            _mm256_and_si256(q, _mm256_set1_epi64x(1)),
+        );
+        let flip = _mm256_slli_epi64::<62>(_mm256_and_si256(q, _mm256_set1_epi64x(2)));
+        let (sb, cb) = (_mm256_castpd_si256(s), _mm256_castpd_si256(c));
+        let sign = _mm256_set1_epi64x(i64::MIN);
+        let s2 = _mm256_or_si256(_mm256_andnot_si256(odd, sb), _mm256_and_si256(cb, odd));
+        let c2 = _mm256_or_si256(
+            _mm256_andnot_si256(odd, cb),
+            _mm256_and_si256(_mm256_xor_si256(sb, sign), odd),
+        );
+        let mut out = (
+            _mm256_castsi256_pd(_mm256_xor_si256(s2, flip)),
+            _mm256_castsi256_pd(_mm256_xor_si256(c2, flip)),
+        );
+        // `|x| >= 1e5` or NaN: not-less-than, unordered.
+        let abs = _mm256_andnot_pd(set(-0.0), x);
+        if _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_NLT_UQ>(abs, set(1e5))) != 0 {
+            let (xs, mut ss, mut cs) = (lanes(x), lanes(out.0), lanes(out.1));
+            for i in 0..LANES {
+                if (xs[i].abs() >= 1e5) | xs[i].is_nan() {
+                    (ss[i], cs[i]) = crate::math::sin_cos(xs[i]);
+                }
+            }
+            out = (ld(&L(ss)), ld(&L(cs)));
+        }
+        out
+    }
+
+    #[target_feature(enable = "avx2")]
+    pub(super) fn forward(
+        plan: &Group,
+        dofs: &[Real],
+        bases: &[Iso3],
+        changed: u32,
+        links: &mut [Iso3],
+        values: &mut [Real],
+    ) {
+        let (mut w0, mut x0, mut y0, mut z0) =
+            ([1.0; LANES], [0.0; LANES], [0.0; LANES], [0.0; LANES]);
+        let mut p0 = [[0.0; LANES]; 3];
+        for (l, b) in bases.iter().enumerate().take(plan.fingers) {
+            let q = b.rotation.quaternion();
+            (w0[l], x0[l], y0[l], z0[l]) = (q.w, q.i, q.j, q.k);
+            for c in 0..3 {
+                p0[c][l] = b.translation.vector[c];
+            }
+        }
+        let (mut w, mut x, mut y, mut z) = (ld(&L(w0)), ld(&L(x0)), ld(&L(y0)), ld(&L(z0)));
+        let (mut px, mut py, mut pz) = (ld(&L(p0[0])), ld(&L(p0[1])), ld(&L(p0[2])));
+        let n = plan.joints.len();
+        let two = set(2.0);
+        for (k, j) in plan.joints.iter().enumerate() {
+            let dq = _mm256_setr_pd(
+                dofs[j.dof[0]],
+                dofs[j.dof[1]],
+                dofs[j.dof[2]],
+                dofs[j.dof[3]],
+            );
+            let q = add(ld(&j.offset), mul(ld(&j.ratio), dq));
+            let angle = add(ld(&j.theta), q);
+            let (sh, ch) = sin_cos(mul(angle, set(0.5)));
+            let (ct, st) = (sub(mul(ch, ch), mul(sh, sh)), mul(mul(two, sh), ch));
+            let (cb, sb) = (ld(&j.cb), ld(&j.sb));
+            let (jw, jx, jy, jz) = (mul(ch, cb), mul(ch, sb), mul(sh, sb), mul(sh, cb));
+            let nw = sub(sub(sub(mul(w, jw), mul(x, jx)), mul(y, jy)), mul(z, jz));
+            let nx = sub(add(add(mul(w, jx), mul(x, jw)), mul(y, jz)), mul(z, jy));
+            let ny = add(add(sub(mul(w, jy), mul(x, jz)), mul(y, jw)), mul(z, jx));
+            let nz = add(sub(add(mul(w, jz), mul(x, jy)), mul(y, jx)), mul(z, jw));
+            let a = ld(&j.a);
+            let (vx, vy, vz) = (mul(a, ct), mul(a, st), ld(&j.d));
+            let sx = mul(two, sub(mul(y, vz), mul(z, vy)));
+            let sy = mul(two, sub(mul(z, vx), mul(x, vz)));
+            let sz = mul(two, sub(mul(x, vy), mul(y, vx)));
+            let mx = add(add(add(px, vx), mul(w, sx)), sub(mul(y, sz), mul(z, sy)));
+            let my = add(add(add(py, vy), mul(w, sy)), sub(mul(z, sx), mul(x, sz)));
+            let mz = add(add(add(pz, vz), mul(w, sz)), sub(mul(x, sy), mul(y, sx)));
+            (w, x, y, z, px, py, pz) = (nw, nx, ny, nz, mx, my, mz);
+            let (qs, ws, xs, ys, zs) = (lanes(q), lanes(nw), lanes(nx), lanes(ny), lanes(nz));
+            let (mxs, mys, mzs) = (lanes(mx), lanes(my), lanes(mz));
+            for l in 0..plan.fingers {
+                if changed & (1 << l) != 0 {
+                    let i = plan.first_joint + l * n + k;
+                    values[i] = qs[l];
+                    links[i] = Iso3::from_parts(
+                        na::Translation3::new(mxs[l], mys[l], mzs[l]),
+                        Rot3::new_unchecked(na::Quaternion::new(ws[l], xs[l], ys[l], zs[l])),
+                    );
+                }
+            }
+        }
+    }
 }
 
 impl Hand {
@@ -294,47 +503,58 @@ impl Hand {
     }
 
     /// [`Hand::forward_finger_unchecked`] for every finger `i` with `changed[i]` (one flag
-    /// per finger), the same bits: together in SIMD lanes when the hand's fingers fit them
-    /// (identical chains of DH joints) and more than two changed, else one at a time.
+    /// per finger), the same bits: the changed fingers of a group that fits the lanes
+    /// together when there are two or more, the others one at a time.
     pub fn forward_fingers_unchecked(
         &self,
         changed: &[bool],
         dofs: &[Real],
         out: &mut super::HandFrames,
     ) {
-        // One or two fingers cost less one at a time than a whole pass of the lanes.
-        let many = changed.iter().filter(|c| **c).count() > 2;
-        let Some(plan) = self.lanes.as_ref().filter(|_| many) else {
-            for (fi, _) in changed.iter().enumerate().filter(|(_, c)| **c) {
-                self.forward_finger_unchecked(fi, dofs, out);
+        let groups = self.lanes.as_ref().map_or(&[][..], |p| &p.groups[..]);
+        let mut next = groups.iter().peekable();
+        let mut fi = 0;
+        while fi < self.fingers.len() {
+            let Some(g) = next.next_if(|g| g.first == fi) else {
+                if changed[fi] {
+                    self.forward_finger_unchecked(fi, dofs, out);
+                }
+                fi += 1;
+                continue;
+            };
+            let flags = &changed[fi..fi + g.fingers];
+            let mask = (flags.iter().enumerate()).fold(0u32, |m, (l, c)| m | (u32::from(*c) << l));
+            if mask.count_ones() < 2 {
+                // One finger costs less alone than a pass of the lanes.
+                for (l, _) in flags.iter().enumerate().filter(|(_, c)| **c) {
+                    self.forward_finger_unchecked(fi + l, dofs, out);
+                }
+            } else {
+                let bases = &out.bases[fi..fi + g.fingers];
+                let (links, values) = (&mut out.links, &mut out.joint_values);
+                #[cfg(target_arch = "x86_64")]
+                if std::arch::is_x86_feature_detected!("avx2") {
+                    // SAFETY: the processor has AVX2 (checked just above).
+                    unsafe { avx2::forward(g, dofs, bases, mask, links, values) };
+                } else {
+                    forward_body(g, dofs, bases, mask, links, values);
+                }
+                #[cfg(not(target_arch = "x86_64"))]
+                forward_body(g, dofs, bases, mask, links, values);
+                for (l, _) in flags.iter().enumerate().filter(|(_, c)| **c) {
+                    let f = &self.fingers[fi + l];
+                    let last = &out.links[f.first_joint + f.joints.len() - 1];
+                    out.tips[fi + l] = super::kinematics::tip_frame(f, last);
+                }
             }
-            return;
-        };
-        let (bases, links, values) = (&out.bases, &mut out.links, &mut out.joint_values);
-        #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the processor has AVX2 (checked just above).
-            unsafe { forward_avx2(plan, dofs, bases, changed, links, values) };
-        } else {
-            forward_body(plan, dofs, bases, changed, links, values);
-        }
-        #[cfg(not(target_arch = "x86_64"))]
-        forward_body(plan, dofs, bases, changed, links, values);
-        for (fi, f) in self
-            .fingers
-            .iter()
-            .enumerate()
-            .filter(|(fi, _)| changed[*fi])
-        {
-            let last = &out.links[f.first_joint + f.joints.len() - 1];
-            out.tips[fi] = super::kinematics::tip_frame(f, last);
+            fi += g.fingers;
         }
     }
 
     /// Every finger posed (see [`Hand::forward_fingers_unchecked`]).
     pub(super) fn forward_all_fingers_unchecked(&self, dofs: &[Real], out: &mut super::HandFrames) {
-        const ALL: [bool; LANES] = [true; LANES];
-        if self.lanes.is_some() {
+        const ALL: [bool; 64] = [true; 64];
+        if self.lanes.is_some() && self.fingers.len() <= ALL.len() {
             self.forward_fingers_unchecked(&ALL[..self.fingers.len()], dofs, out);
         } else {
             for fi in 0..self.fingers.len() {
@@ -410,31 +630,48 @@ mod tests {
             for f in [&mut one, &mut together, &mut plain] {
                 hand.set_palm_unchecked(&wrist, f);
             }
-            // Every finger, then three of them over the same buffers.
-            for mask in [[true; 5], [false, true, true, false, true]] {
+            // Every finger, then three (two of the group of four), then two (one of the group,
+            // posed alone) over the same buffers.
+            let masks = [
+                [true; 5],
+                [false, true, true, false, true],
+                [true, false, false, false, true],
+            ];
+            for mask in masks {
                 for fi in 0..5 {
                     if mask[fi] {
                         hand.forward_finger_unchecked(fi, &dofs, &mut one);
                     }
                 }
                 hand.forward_fingers_unchecked(&mask, &dofs, &mut together);
-                // The portable path, whatever the processor.
+                // The portable path for the group of four, whatever the processor; the fifth
+                // finger alone.
                 let plan = hand.lanes.as_ref().unwrap_or_else(|| unreachable!());
+                assert_eq!(plan.groups.len(), 1);
+                let bits = mask[..4]
+                    .iter()
+                    .rev()
+                    .fold(0, |m, c| m << 1 | u32::from(*c));
+                let g = &plan.groups[0];
+                let bases = plain.bases[..4].to_vec();
                 forward_body(
-                    plan,
+                    g,
                     &dofs,
-                    &plain.bases,
-                    &mask,
+                    &bases,
+                    bits,
                     &mut plain.links,
                     &mut plain.joint_values,
                 );
-                for (fi, f) in hand.fingers.iter().enumerate() {
+                for (fi, f) in hand.fingers.iter().enumerate().take(4) {
                     if mask[fi] {
                         plain.tips[fi] = super::super::kinematics::tip_frame(
                             f,
                             &plain.links[f.first_joint + f.joints.len() - 1],
                         );
                     }
+                }
+                if mask[4] {
+                    hand.forward_finger_unchecked(4, &dofs, &mut plain);
                 }
                 assert!(same_bits(&one, &together), "trial {trial}, mask {mask:?}");
                 assert!(same_bits(&one, &plain), "trial {trial}, mask {mask:?}");
@@ -449,9 +686,9 @@ mod tests {
         let hand = human_hand();
         let twist = hand.half_twist.clone();
         assert!(LanePlan::new(&hand.fingers, &twist).is_some());
-        // A finger with one joint fewer.
+        // A finger of the group of four with one joint fewer.
         let mut short = hand.fingers.clone();
-        short[4].joints.pop();
+        short[1].joints.pop();
         assert!(LanePlan::new(&short, &twist).is_none());
         // A joint given by origin and axis.
         let mut axis = hand.fingers.clone();
