@@ -130,6 +130,12 @@ pub enum Error {
         /// What is wrong.
         reason: String,
     },
+    /// Planning settings that cannot work.
+    #[error("invalid settings: {reason}")]
+    InvalidSettings {
+        /// What is wrong.
+        reason: String,
+    },
     /// A grasp database could not be opened, read or written.
     #[error("database {path}: {reason}")]
     Database {

@@ -352,6 +352,29 @@ fn quality_rejects_bad_contact_files() {
         &["quality", "--contacts", "/nonexistent/c.json"],
         "/nonexistent/c.json",
     );
+    // A task set too large to allocate was an abort; now the limit is named.
+    let huge = ["quality", "--contacts", ok.to_str().unwrap(), "--tasks"];
+    assert_one_line_error(&[&huge[..], &["ball:100000000000"]].concat(), "N <= 10000");
+}
+
+/// Bad `plan` numbers and settings: the checks' own messages (negative numbers are values,
+/// not unknown flags), exit code 2.
+#[test]
+fn plan_bad_settings_give_one_line_errors() {
+    fn plan<'a>(extra: &[&'a str]) -> Vec<&'a str> {
+        [&["plan", "--no-db", "--quiet"][..], extra].concat()
+    }
+    assert_one_line_error(&plan(&["--object-scale", "-1"]), "scale must be positive");
+    assert_one_line_error(&plan(&["--mass", "-0.5"]), "mass must be positive");
+    assert_one_line_error(
+        &plan(&["--mu", "-0.1"]),
+        "friction coefficient must be >= 0",
+    );
+    assert_one_line_error(
+        &plan(&["--objectives", ","]),
+        "invalid settings: a grasp problem needs at least one objective",
+    );
+    assert_one_line_error(&plan(&["--tasks", "ball:10001"]), "N <= 10000");
 }
 
 #[cfg(feature = "qhull")]

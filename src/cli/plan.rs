@@ -18,13 +18,13 @@ pub struct PlanArgs {
     #[arg(long, default_value = "sphere")]
     object: String,
     /// Uniform object scale.
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     object_scale: f64,
     /// Object mass (kg).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     mass: Option<f64>,
     /// Friction coefficient.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     mu: Option<f64>,
     /// Algorithm: pso, smpso, omopso or mopso.
     #[arg(long, default_value = "smpso")]
@@ -308,8 +308,9 @@ pub fn run(args: PlanArgs) -> Result<()> {
     }
     let Some(tasks) = TaskSet::parse(&args.tasks) else {
         bail!(
-            "unknown task set '{}' (expected gravity, gravity6 or ball:N)",
-            args.tasks
+            "unknown task set '{}' (expected gravity, gravity6 or ball:N with 1 <= N <= {})",
+            args.tasks,
+            TaskSet::MAX_BALL
         );
     };
     let approach = if args.approach.trim() == "auto" {

@@ -201,7 +201,7 @@ impl GraspProblem {
             );
         }
         if metrics.is_empty() {
-            return Err(crate::Error::InvalidObject {
+            return Err(crate::Error::InvalidSettings {
                 reason: "a grasp problem needs at least one objective".into(),
             });
         }

@@ -132,7 +132,18 @@ pub enum TaskSet {
 }
 
 impl TaskSet {
-    /// Parse `gravity`, `gravity6` or `ball:N`.
+    /// The most wrenches `ball:N` may ask for (each is an SOCP per grasp: ten thousand take
+    /// about a second per grasp).
+    pub const MAX_BALL: usize = 10_000;
+
+    /// Parse `gravity`, `gravity6` or `ball:N` (`1 <= N <=` [`TaskSet::MAX_BALL`]).
+    ///
+    /// ```
+    /// use graspswarm::quality::TaskSet;
+    /// assert_eq!(TaskSet::parse("ball:12"), Some(TaskSet::Ball(12)));
+    /// assert_eq!(TaskSet::parse("ball:0"), None);
+    /// assert_eq!(TaskSet::parse("ball:100000000000"), None);
+    /// ```
     pub fn parse(s: &str) -> Option<TaskSet> {
         match s {
             "gravity" => Some(TaskSet::Gravity),
@@ -140,7 +151,7 @@ impl TaskSet {
             _ => s
                 .strip_prefix("ball:")
                 .and_then(|n| n.parse::<usize>().ok())
-                .filter(|n| *n > 0)
+                .filter(|n| (1..=Self::MAX_BALL).contains(n))
                 .map(TaskSet::Ball),
         }
     }
