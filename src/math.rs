@@ -75,17 +75,45 @@ pub fn finite3(v: &Vec3) -> bool {
 /// assert!((s - 0.5).abs() < 1e-16 && (c - 0.75f64.sqrt()).abs() < 2e-16);
 /// ```
 #[inline]
-#[allow(clippy::excessive_precision)] // fdlibm's coefficients as it prints them
 pub fn sin_cos(x: Real) -> (Real, Real) {
-    // pi/2 split as fdlibm's pio2_1 (its first 33 bits) and pio2_1t (the rest).
-    const PIO2_1: Real = 1.570_796_326_734_125_614_17;
-    const PIO2_1T: Real = 6.077_100_506_506_192_249_32e-11;
     if x.abs() >= 1e5 || x.is_nan() {
         return x.sin_cos();
     }
+    let (rounded, s, c) = sin_cos_kernel(x);
+    match (rounded - SIN_COS_ROUND) as i64 & 3 {
+        0 => (s, c),
+        1 => (c, -s),
+        2 => (-s, -c),
+        _ => (-c, s),
+    }
+}
+
+/// The rounding constant of [`sin_cos_kernel`] (1.5 2^52): `x 2/pi + ROUND` holds the nearest
+/// integer `k` to `x 2/pi` in its low bits, and `- ROUND` gives `k`.
+pub(crate) const SIN_COS_ROUND: Real = 6_755_399_441_055_744.0;
+
+/// [`sin_cos`] before its quadrant: `(x 2/pi + ROUND, sin r, cos r)` with `r = x - k pi/2`,
+/// for `|x| < 1e5`. Generic so that the hand's SIMD lanes run the very same operations.
+#[inline(always)]
+#[allow(clippy::excessive_precision)] // fdlibm's coefficients as it prints them
+pub(crate) fn sin_cos_kernel<T>(x: T) -> (T, T, T)
+where
+    T: Copy
+        + std::ops::Add<T, Output = T>
+        + std::ops::Sub<T, Output = T>
+        + std::ops::Mul<T, Output = T>
+        + std::ops::Add<Real, Output = T>
+        + std::ops::Sub<Real, Output = T>
+        + std::ops::Mul<Real, Output = T>,
+    Real:
+        std::ops::Add<T, Output = T> + std::ops::Sub<T, Output = T> + std::ops::Mul<T, Output = T>,
+{
+    // pi/2 split as fdlibm's pio2_1 (its first 33 bits) and pio2_1t (the rest).
+    const PIO2_1: Real = 1.570_796_326_734_125_614_17;
+    const PIO2_1T: Real = 6.077_100_506_506_192_249_32e-11;
     // Round to nearest by the 1.5 * 2^52 trick (no libm call).
-    const ROUND: Real = 6_755_399_441_055_744.0;
-    let k = (x * std::f64::consts::FRAC_2_PI + ROUND) - ROUND;
+    let rounded = x * std::f64::consts::FRAC_2_PI + SIN_COS_ROUND;
+    let k = rounded - SIN_COS_ROUND;
     // k * PIO2_1 is exact (k has at most 17 bits), so is the subtraction near a multiple.
     let r = (x - k * PIO2_1) - k * PIO2_1T;
     let z = r * r;
@@ -104,12 +132,7 @@ pub fn sin_cos(x: Real) -> (Real, Real) {
     let hz = 0.5 * z;
     let w = 1.0 - hz;
     let c = w + (((1.0 - w) - hz) + z * cr);
-    match (k as i64) & 3 {
-        0 => (s, c),
-        1 => (c, -s),
-        2 => (-s, -c),
-        _ => (-c, s),
-    }
+    (rounded, s, c)
 }
 
 /// `atan(x)` for finite `x`: fdlibm's `s_atan.c` (its argument reduction to `|x| < 7/16`

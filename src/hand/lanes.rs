@@ -171,31 +171,9 @@ impl Group {
 /// chosen per lane without branches (the rounding trick leaves `k mod 4` in the low bits of
 /// `x 2/pi + 1.5 2^52`). Lanes beyond its range are recomputed by it.
 #[inline(always)]
-#[allow(clippy::excessive_precision)] // fdlibm's coefficients as `math::sin_cos` prints them
 fn sin_cos(x: L) -> (L, L) {
-    const PIO2_1: Real = 1.570_796_326_734_125_614_17;
-    const PIO2_1T: Real = 6.077_100_506_506_192_249_32e-11;
-    const ROUND: Real = 6_755_399_441_055_744.0;
     const SIGN: u64 = 1 << 63;
-    let rounded = x * std::f64::consts::FRAC_2_PI + ROUND;
-    let k = rounded - ROUND;
-    let r = (x - k * PIO2_1) - k * PIO2_1T;
-    let z = r * r;
-    let sr = 8.333_333_333_322_489_461_24e-3
-        + z * (-1.984_126_982_985_794_931_34e-4
-            + z * (2.755_731_370_707_006_767_89e-6
-                + z * (-2.505_076_025_340_686_341_95e-8 + z * 1.589_690_995_211_550_102_21e-10)));
-    let s = r + z * r * (-1.666_666_666_666_663_243_48e-1 + z * sr);
-    let cr = z
-        * (4.166_666_666_666_660_190_37e-2
-            + z * (-1.388_888_888_887_410_957_49e-3
-                + z * (2.480_158_728_947_672_941_78e-5
-                    + z * (-2.755_731_435_139_066_330_35e-7
-                        + z * (2.087_572_321_298_174_827_90e-9
-                            + z * -1.135_964_755_778_819_482_65e-11)))));
-    let hz = 0.5 * z;
-    let w = 1.0 - hz;
-    let c = w + (((1.0 - w) - hz) + z * cr);
+    let (rounded, s, c) = crate::math::sin_cos_kernel(x);
     // Quadrant 1 swaps to (c, -s); quadrant 2 negates both (sign-bit flips, as `-` does).
     let mut out = (s, c);
     for i in 0..LANES {
