@@ -32,9 +32,13 @@
 //! the minimiser, solved as a separate SOCP by [`ray_length`], to 1e-6, and that no sampled
 //! ray is shorter). Limits: the support function can have many close local minima (on the
 //! five-contact example below, five within 1.5% of the smallest, the nearest 1.6e-5 above),
-//! so the global one can be missed: over 1,500 random rigid motions of that grasp 0.6% of the
-//! values are 1.6e-5 above the smallest, and of a flatter one (tilt 0.1, mu 0.8) 0.2% are up
-//! to 3.7e-4 above (with half this effort, 6.8% and 2.5%). Over 40 random grasps (3-5
+//! so the global one can be missed. `cargo run --release --example eps_misses [MOTIONS]
+//! [SEED]` counts the misses over random rigid motions of that grasp, of a flatter one (tilt
+//! 0.1, mu 0.8) and of a four- and a six-contact one: with the L1 norm 0.07-0.3% of the
+//! motions of the first give a value 1.6e-5 above the smallest and 0.1-0.3% of the second up
+//! to 3.7e-4 above (1,000-1,500 motions, seeds 5 and 6; none for the others, none with the
+//! Linf norm). Half this effort missed ten times as often; 24 polishes instead of 16 miss a
+//! quarter as often for a fifth more time (measured, not adopted). Over 40 random grasps (3-5
 //! contacts, hard and soft) no value is more than 1e-6 above a search with twice the samples
 //! and descents, 6 times the steps and 1.5 times the polishes. One evaluation of five contacts
 //! takes 1.1-1.4 ms (the first of a process also builds the direction set, 8 ms).
