@@ -34,11 +34,14 @@
 //! five-contact example below, five within 1.5% of the smallest, the nearest 1.6e-5 above),
 //! so the global one can be missed. `cargo run --release --example eps_misses [MOTIONS]
 //! [SEED]` counts the misses over random rigid motions of that grasp, of a flatter one (tilt
-//! 0.1, mu 0.8) and of a four- and a six-contact one: with the L1 norm 0.07-0.3% of the
-//! motions of the first give a value 1.6e-5 above the smallest and 0.1-0.3% of the second up
-//! to 3.7e-4 above (1,000-1,500 motions, seeds 5 and 6; none for the others, none with the
-//! Linf norm). Half this effort missed ten times as often; 24 polishes instead of 16 miss a
-//! quarter as often for a fifth more time (measured, not adopted). Over 40 random grasps (3-5
+//! 0.1, mu 0.8) and of a four- and a six-contact one. Polishing the 16 best-ranked starts,
+//! 0.07-0.6% of the L1 values of the first came out 1.6e-5 above the smallest and 0-0.3% of
+//! the second up to 3.7e-4 above (1,000-1,500 motions, seeds 5-8): the global basin's
+//! descent ranked below 16 others, several of which had ended in one basin. A start that
+//! ended within 0.05 rad of a polished minimum, and no lower, is now taken to be in its basin
+//! and skipped, so the polishes go to 16 distinct basins: no miss over those motions, for 5%
+//! more instructions (24 polishes of the best-ranked would still miss a quarter as often, for
+//! a fifth more time). Over 40 random grasps (3-5
 //! contacts, hard and soft) no value is more than 1e-6 above a search with twice the samples
 //! and descents, 6 times the steps and 1.5 times the polishes. One evaluation of five contacts
 //! takes 1.1-1.4 ms (the first of a process also builds the direction set, 8 ms).
@@ -581,6 +584,9 @@ const SAMPLES: usize = 4096;
 const DESCENTS: usize = 128;
 const DESCENT_STEPS: usize = 10;
 const POLISHES: usize = 16;
+/// A descent's end this close (radians) to a polished minimum, and no lower, is taken to be in
+/// its basin and not polished.
+const SAME_BASIN: Real = 0.05;
 
 /// The Ferrari-Canny radius and its minimising direction: the support function on
 /// [`SAMPLES`] directions, cheap descents from the best [`DESCENTS`], exact polishes of the
@@ -666,6 +672,8 @@ pub(crate) fn search(ws: &[ContactWrenches], norm: Norm, p: &Search) -> (Real, V
         }
     }
     let mut polished: Vec<Real> = Vec::new();
+    // The polished minima (value, direction).
+    let mut minima: Vec<(Real, V6)> = Vec::new();
     for (h, u) in local {
         if polished.len() >= p.polishes || h <= 0.0 {
             if h <= 0.0 {
@@ -675,6 +683,16 @@ pub(crate) fn search(ws: &[ContactWrenches], norm: Norm, p: &Search) -> (Real, V
         }
         // Skip starts that descended to an already polished minimum.
         if polished.iter().any(|q| (q - h).abs() <= 1e-9 * h) {
+            continue;
+        }
+        // Skip starts that ended within `SAME_BASIN` of a polished minimum and no lower:
+        // polishing them again finds that minimum again, and the polish is better spent on
+        // another basin (over random rigid motions of symmetric grasps this is what finds the
+        // global minimum where 16 polishes of the best-ranked starts did not; `eps_misses`).
+        if minima
+            .iter()
+            .any(|(e, v)| h >= *e && dot(v, &u) >= SAME_BASIN.cos())
+        {
             continue;
         }
         polished.push(h);
@@ -706,6 +724,7 @@ pub(crate) fn search(ws: &[ContactWrenches], norm: Norm, p: &Search) -> (Real, V
             Some(r) => r,
             None => polish(ws, u, h, norm),
         };
+        minima.push((e, v));
         if e < best.0 {
             best = (e, v);
         }
@@ -976,6 +995,74 @@ mod sweep_tests {
     fn rotations_agree_within_the_documented_tolerance() {
         for (tilt, mu) in [(0.3, 0.5), (0.1, 0.8)] {
             rotations_agree(&crate::contact::sphere_contacts(5, 0.03, tilt, mu));
+        }
+    }
+
+    /// Rigid motions (translation, roll-pitch-yaw) of the two grasps above for which the
+    /// search returned a local minimum (1.6e-5 and 3.7e-4 above the global one, found by
+    /// `eps_misses`) before it stopped polishing starts that ended in a polished minimum's
+    /// basin.
+    #[test]
+    fn motions_that_missed_the_global_minimum_find_it() {
+        /// Tilt, mu, the global minimum, translation, roll-pitch-yaw.
+        type Motion = (Real, Real, Real, [Real; 3], [Real; 3]);
+        let cases: [Motion; 4] = [
+            (
+                0.3,
+                0.5,
+                0.3453941465068914,
+                [
+                    -0.2842251320890713,
+                    0.025941931156169273,
+                    -0.2515754943802401,
+                ],
+                [-0.48148709891310215, 0.356545439434806, 2.2292632888289763],
+            ),
+            (
+                0.3,
+                0.5,
+                0.3453941465068914,
+                [-0.3584645229427724, 0.4407665161719614, 0.2969566760946851],
+                [-2.825182377083615, 0.759693641229485, -0.13469761756118803],
+            ),
+            (
+                0.1,
+                0.8,
+                0.551581437712882,
+                [-0.3199920502452477, 0.20752675005932486, 0.2077313656386548],
+                [-1.377391858266548, -0.9440602510532569, -2.269297156854417],
+            ),
+            (
+                0.1,
+                0.8,
+                0.551581437712882,
+                [0.1456472282638266, -0.1591439142299299, 0.48958432769908233],
+                [
+                    -0.49698887674296977,
+                    0.6503918041101042,
+                    -2.8543024076374577,
+                ],
+            ),
+        ];
+        for (tilt, mu, global, t, a) in cases {
+            let iso = Iso3::from_parts(
+                na::Translation3::new(t[0], t[1], t[2]),
+                rpy(a[0], a[1], a[2]),
+            );
+            let moved: Vec<Contact> = crate::contact::sphere_contacts(5, 0.03, tilt, mu)
+                .iter()
+                .map(|c| Contact {
+                    point: iso.transform_point(&Point3::from(c.point)).coords,
+                    normal: iso.rotation * c.normal,
+                    ..*c
+                })
+                .collect();
+            let ctx = GraspContext::new(iso.translation.vector, 0.03);
+            let e = epsilon(&moved, &ctx, Norm::L1).0;
+            assert!(
+                (e - global).abs() <= 1e-9 * global,
+                "tilt {tilt}: {e} vs {global}"
+            );
         }
     }
 
