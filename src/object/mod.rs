@@ -26,6 +26,7 @@
 pub mod grid;
 pub mod mesh;
 pub mod mesh_io;
+pub mod segment_mesh;
 mod shape;
 
 pub use shape::{Shape, SurfacePoint};
@@ -532,13 +533,32 @@ impl Object {
         };
         use parry3d_f64::query::ClosestPoints;
         let margin = max_gap.max(0.0) + radius + 1e-3;
-        let cp = parry3d_f64::query::closest_points(
-            &gpose,
-            core.as_ref(),
-            &obj_pose,
-            mesh.trimesh(),
-            margin,
-        );
+        let cp = match g {
+            // A capsule's core: closed-form segment-triangle distances over the mesh's BVH
+            // (`segment_mesh`), in the mesh's frame.
+            Geometry::Capsule { .. } => {
+                let world = self.pose * self.parry_local;
+                let (la, lb) = (
+                    world.inverse_transform_point(&Point3::from(*a)).coords,
+                    world.inverse_transform_point(&Point3::from(*b)).coords,
+                );
+                match segment_mesh::segment_mesh(mesh.trimesh(), &la, &lb, margin) {
+                    Some((d, _, _)) if d <= 1e-12 => Ok(ClosestPoints::Intersecting),
+                    Some((_, s, t)) => Ok(ClosestPoints::WithinMargin(
+                        to_glam(&world.transform_point(&Point3::from(s)).coords),
+                        to_glam(&world.transform_point(&Point3::from(t)).coords),
+                    )),
+                    None => Ok(ClosestPoints::Disjoint),
+                }
+            }
+            _ => parry3d_f64::query::closest_points(
+                &gpose,
+                core.as_ref(),
+                &obj_pose,
+                mesh.trimesh(),
+                margin,
+            ),
+        };
         // Where the core does not cross the surface it is either wholly outside or wholly
         // inside: one containment test of a reference point tells which.
         let reference = match g {
