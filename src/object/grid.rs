@@ -79,8 +79,8 @@ impl DistanceGrid {
         }
     }
 
-    /// A lower bound of the signed distance at `p` (object frame).
-    pub fn point_bound(&self, p: &Vec3) -> Real {
+    /// The exact signed distance at the node nearest `p` and the distance to that node.
+    fn nearest(&self, p: &Vec3) -> (Real, Real) {
         let mut idx = 0;
         let mut stride = 1;
         let mut node = Vec3::zeros();
@@ -91,7 +91,20 @@ impl DistanceGrid {
             idx += i as usize * stride;
             stride *= self.dims[k];
         }
-        let from_node = self.values[idx] - (p - node).norm();
+        (self.values[idx], (p - node).norm())
+    }
+
+    /// An upper bound of the signed distance at `p` (object frame): the nearest node's
+    /// value plus the way to it (the signed distance is 1-Lipschitz).
+    pub fn point_upper_bound(&self, p: &Vec3) -> Real {
+        let (v, r) = self.nearest(p);
+        v + r + SAFETY
+    }
+
+    /// A lower bound of the signed distance at `p` (object frame).
+    pub fn point_bound(&self, p: &Vec3) -> Real {
+        let (v, r) = self.nearest(p);
+        let from_node = v - r;
         // Outside the bounding box (and so outside the mesh) the surface is at least as far
         // as the box.
         let outside = (self.lo - p).sup(&(p - self.hi)).sup(&Vec3::zeros()).norm();
@@ -163,6 +176,8 @@ mod tests {
                     bound <= exact,
                     "{name}: bound {bound} above {exact} at {p:?}"
                 );
+                let upper = m.grid().point_upper_bound(&o.to_local(&p));
+                assert!(upper >= exact, "{name}: upper bound {upper} below {exact}");
                 if exact < 0.0 {
                     inside += 1;
                 }
@@ -171,6 +186,10 @@ mod tests {
                     assert!(
                         bound >= exact - 2.0 * spacing,
                         "{name}: bound {bound} far below {exact}"
+                    );
+                    assert!(
+                        upper <= exact + 2.0 * spacing,
+                        "{name}: upper bound {upper} far above {exact}"
                     );
                 }
                 assert_eq!(o.signed_distance_within(&p, 0.005) <= 0.005, exact <= 0.005);

@@ -466,6 +466,21 @@ impl Object {
         }
     }
 
+    /// Whether the world point `p` is inside (signed distance below 0): for a mesh its
+    /// distance grid decides where its bounds leave no doubt, the exact query elsewhere.
+    fn inside(&self, p: &Vec3) -> bool {
+        if let Shape::Mesh(m) = &self.shape {
+            let (local, grid) = (self.to_local(p), m.grid());
+            if grid.point_bound(&local) > 0.0 {
+                return false;
+            }
+            if grid.point_upper_bound(&local) < 0.0 {
+                return true;
+            }
+        }
+        self.query(p).distance < 0.0
+    }
+
     /// Clearance of a ball of `radius` centred at `c` (world): exact for every shape.
     fn ball_clearance(&self, c: &Vec3, radius: Real) -> Clearance {
         let s = self.query(c);
@@ -569,8 +584,7 @@ impl Object {
             Ok(ClosestPoints::WithinMargin(p1, p2)) => {
                 let (p1, p2) = (from_glam(p1), from_glam(p2));
                 let d = (p1 - p2).norm();
-                let s = self.query(&reference);
-                if s.distance < 0.0 {
+                if self.inside(&reference) {
                     return Clearance {
                         gap: -d - radius,
                         on_geometry: p1,
@@ -632,7 +646,11 @@ impl Object {
                 }
             }
             _ => {
-                let s = self.query(&reference);
+                let s = if self.inside(&reference) {
+                    self.query(&reference)
+                } else {
+                    return far(margin - radius, &reference, &self.center_of_mass());
+                };
                 if s.distance < 0.0 {
                     Clearance {
                         gap: s.distance - radius,
