@@ -44,7 +44,7 @@
 //! a fifth more time). Over 40 random grasps (3-5
 //! contacts, hard and soft) no value is more than 1e-6 above a search with twice the samples
 //! and descents, 6 times the steps and 1.5 times the polishes. One evaluation of five contacts
-//! takes 1.1-1.4 ms (the first of a process also builds the direction set, 8 ms).
+//! takes 1.2-1.5 ms (the first of a process also builds the direction set, 8 ms).
 //!
 //! ```
 //! use graspswarm::contact::{Contact, ContactModel};
