@@ -6,7 +6,7 @@
 #![allow(clippy::unwrap_used)]
 
 use graspswarm::contact::{sphere_contacts, Contact};
-use graspswarm::math::{rpy, Iso3, Point3};
+use graspswarm::math::{rpy, Iso3};
 use graspswarm::quality::epsilon::{epsilon, Norm};
 use graspswarm::quality::GraspContext;
 
@@ -35,14 +35,7 @@ fn main() {
                         nalgebra::Translation3::new(rnd() - 0.5, rnd() - 0.5, rnd() - 0.5),
                         rpy(6.0 * rnd() - 3.0, 3.0 * rnd() - 1.5, 6.0 * rnd() - 3.0),
                     );
-                    let moved: Vec<Contact> = cs
-                        .iter()
-                        .map(|c| Contact {
-                            point: iso.transform_point(&Point3::from(c.point)).coords,
-                            normal: iso.rotation * c.normal,
-                            ..*c
-                        })
-                        .collect();
+                    let moved: Vec<Contact> = cs.iter().map(|c| c.moved(&iso)).collect();
                     let ctx = GraspContext::new(iso.translation.vector, 0.03);
                     epsilon(&moved, &ctx, norm).0
                 })

@@ -101,3 +101,25 @@ pub struct Contact {
     /// Signed gap between the fingertip pad and the surface (m) when detected.
     pub gap: Real,
 }
+
+impl Contact {
+    /// The same contact moved rigidly by `iso` (point transformed, normal rotated).
+    ///
+    /// ```
+    /// use graspswarm::contact::sphere_contacts;
+    /// use graspswarm::math::{Iso3, Vec3};
+    /// let c = sphere_contacts(3, 0.03, 0.0, 0.5)[0];
+    /// let m = c.moved(&Iso3::translation(0.0, 0.0, 1.0));
+    /// assert_eq!(m.point, c.point + Vec3::z());
+    /// assert_eq!(m.normal, c.normal);
+    /// ```
+    pub fn moved(&self, iso: &crate::math::Iso3) -> Contact {
+        Contact {
+            point: iso
+                .transform_point(&crate::math::Point3::from(self.point))
+                .coords,
+            normal: iso.rotation * self.normal,
+            ..*self
+        }
+    }
+}

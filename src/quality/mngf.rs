@@ -274,7 +274,7 @@ mod tests {
         );
     }
     use crate::contact::ContactModel;
-    use crate::math::{rpy, Iso3, Point3, Vec3};
+    use crate::math::{rpy, Iso3, Vec3};
     use crate::quality::TaskSet;
     use nalgebra as na;
     use proptest::prelude::*;
@@ -414,7 +414,7 @@ mod tests {
             let v0 = Mngf.evaluate(&cs, &ctx);
             // Move contacts and task wrenches rigidly (forces and torques rotate).
             let iso = Iso3::from_parts(na::Translation3::new(0.2, -0.1, 0.5), rpy(r, p, y));
-            let mut moved: Vec<Contact> = cs.iter().map(|c| Contact { point: iso.transform_point(&Point3::from(c.point)).coords, normal: iso.rotation * c.normal, ..*c }).collect();
+            let mut moved: Vec<Contact> = cs.iter().map(|c| c.moved(&iso)).collect();
             moved.rotate_left(shift);
             let tasks = ctx.tasks.iter().map(|w| {
                 let f = iso.rotation * Vec3::new(w[0], w[1], w[2]);

@@ -74,7 +74,7 @@ impl QualityMetric for Isotropy {
 mod tests {
     use super::*;
     use crate::contact::ContactModel;
-    use crate::math::{rpy, Iso3, Point3, Vec3};
+    use crate::math::{rpy, Iso3, Vec3};
     use nalgebra as na;
     use proptest::prelude::*;
 
@@ -133,7 +133,7 @@ mod tests {
             }).collect();
             let ctx = GraspContext::new(Vec3::zeros(), 0.03);
             let iso = Iso3::from_parts(na::Translation3::new(0.1, 0.2, 0.3), rpy(r, p, y));
-            let moved: Vec<Contact> = cs.iter().map(|c| contact(iso.transform_point(&Point3::from(c.point)).coords, iso.rotation * c.normal)).collect();
+            let moved: Vec<Contact> = cs.iter().map(|c| c.moved(&iso)).collect();
             let mctx = GraspContext::new(iso.translation.vector, 0.03);
             let (a, b) = (singular_values(&cs, &ctx), singular_values(&moved, &mctx));
             for k in 0..6 { prop_assert!((a[k] - b[k]).abs() < 1e-10); }

@@ -806,7 +806,7 @@ pub fn ray_length(contacts: &[Contact], ctx: &GraspContext, d: &V6, norm: Norm) 
 mod tests {
     use super::*;
     use crate::contact::ContactModel;
-    use crate::math::{rpy, Iso3, Point3, Vec3};
+    use crate::math::{rpy, Iso3, Vec3};
     use nalgebra as na;
     use proptest::prelude::*;
 
@@ -894,7 +894,7 @@ mod tests {
             let ctx = GraspContext::new(Vec3::zeros(), 0.03);
             let e0 = epsilon(&cs, &ctx, Norm::L1).0;
             let iso = Iso3::from_parts(na::Translation3::new(0.2, -0.1, 0.5), rpy(r, p, y));
-            let mut moved: Vec<Contact> = cs.iter().map(|c| Contact { point: iso.transform_point(&Point3::from(c.point)).coords, normal: iso.rotation * c.normal, ..*c }).collect();
+            let mut moved: Vec<Contact> = cs.iter().map(|c| c.moved(&iso)).collect();
             moved.rotate_left(shift);
             let e1 = epsilon(&moved, &GraspContext::new(iso.translation.vector, 0.03), Norm::L1).0;
             // The start directions are fixed in the world frame, so close local minima can
@@ -973,7 +973,7 @@ mod mnp_tests {
 #[cfg(test)]
 mod sweep_tests {
     use super::*;
-    use crate::math::{rpy, Iso3, Point3};
+    use crate::math::{rpy, Iso3};
     use nalgebra as na;
 
     /// A small deterministic generator of uniform numbers in [0, 1) for the tests.
@@ -1051,11 +1051,7 @@ mod sweep_tests {
             );
             let moved: Vec<Contact> = crate::contact::sphere_contacts(5, 0.03, tilt, mu)
                 .iter()
-                .map(|c| Contact {
-                    point: iso.transform_point(&Point3::from(c.point)).coords,
-                    normal: iso.rotation * c.normal,
-                    ..*c
-                })
+                .map(|c| c.moved(&iso))
                 .collect();
             let ctx = GraspContext::new(iso.translation.vector, 0.03);
             let e = epsilon(&moved, &ctx, Norm::L1).0;
@@ -1074,14 +1070,7 @@ mod sweep_tests {
                     na::Translation3::new(0.2, -0.1, 0.5),
                     rpy(6.0 * rnd() - 3.0, 3.0 * rnd() - 1.5, 6.0 * rnd() - 3.0),
                 );
-                let moved: Vec<Contact> = cs
-                    .iter()
-                    .map(|c| Contact {
-                        point: iso.transform_point(&Point3::from(c.point)).coords,
-                        normal: iso.rotation * c.normal,
-                        ..*c
-                    })
-                    .collect();
+                let moved: Vec<Contact> = cs.iter().map(|c| c.moved(&iso)).collect();
                 epsilon(
                     &moved,
                     &GraspContext::new(iso.translation.vector, 0.03),
