@@ -503,31 +503,31 @@ impl Object {
         use parry3d_f64::shape as ps;
         // The geometry as a core shape swept by a radius: a segment for capsules (parry's
         // per-triangle capsule contact is two orders of magnitude slower than this).
-        let (core, pose, radius): (Box<dyn ps::Shape>, Iso3, Real) = match g {
-            Geometry::Capsule { radius, .. } => (
-                Box::new(ps::Segment::new(to_glam(a), to_glam(b))),
-                Iso3::identity(),
-                *radius,
-            ),
-            Geometry::Sphere { center, radius } => (
-                Box::new(ps::Ball::new(*radius)),
-                link * na::Translation3::from(*center),
-                0.0,
-            ),
-            Geometry::Box { pose, half_extents } => (
-                Box::new(ps::Cuboid::new(to_glam(half_extents))),
-                link * pose,
-                0.0,
-            ),
+        let (pose, radius) = match g {
+            Geometry::Capsule { radius, .. } => (Iso3::identity(), *radius),
+            Geometry::Sphere { center, .. } => (link * na::Translation3::from(*center), 0.0),
+            Geometry::Box { pose, .. } => (link * pose, 0.0),
         };
-        let obj_pose = iso_to_pose(&(self.pose * self.parry_local));
+        // Made only for parry's queries (a capsule on a mesh needs none).
+        let core = || -> Box<dyn ps::Shape> {
+            match g {
+                Geometry::Capsule { .. } => Box::new(ps::Segment::new(to_glam(a), to_glam(b))),
+                Geometry::Sphere { radius, .. } => Box::new(ps::Ball::new(*radius)),
+                Geometry::Box { half_extents, .. } => {
+                    Box::new(ps::Cuboid::new(to_glam(half_extents)))
+                }
+            }
+        };
+        // The object's parry frame (its mesh's or shape's), world from local.
+        let world = self.pose * self.parry_local;
+        let obj_pose = iso_to_pose(&world);
         let gpose = iso_to_pose(&pose);
         let Shape::Mesh(mesh) = &self.shape else {
             // Convex primitives: parry's contact (GJK/EPA) gives signed distances.
             let pred = max_gap.max(0.0) + 1e-3;
             return match parry3d_f64::query::contact(
                 &gpose,
-                core.as_ref(),
+                core().as_ref(),
                 &obj_pose,
                 &*self.parry,
                 pred + radius,
@@ -552,7 +552,6 @@ impl Object {
             // A capsule's core: closed-form segment-triangle distances over the mesh's BVH
             // (`segment_mesh`), in the mesh's frame.
             Geometry::Capsule { .. } => {
-                let world = self.pose * self.parry_local;
                 let (la, lb) = (
                     world.inverse_transform_point(&Point3::from(*a)).coords,
                     world.inverse_transform_point(&Point3::from(*b)).coords,
@@ -568,7 +567,7 @@ impl Object {
             }
             _ => parry3d_f64::query::closest_points(
                 &gpose,
-                core.as_ref(),
+                core().as_ref(),
                 &obj_pose,
                 mesh.trimesh(),
                 margin,
