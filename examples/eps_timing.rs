@@ -1,5 +1,7 @@
 //! `cargo run --release --example eps_timing`: the exact Ferrari-Canny epsilon (L1 and Linf)
-//! on five contacts spread over a sphere, with its time per evaluation (target 200 us).
+//! on five contacts spread over a sphere, with its time per evaluation (target 200 us). With
+//! `--features qhull` it also times GraspIt's linearised-cone epsilon through Qhull on the same
+//! contacts (8 and 32 edges per cone): the computation the usual tools make instead.
 
 #![allow(clippy::unwrap_used)]
 
@@ -27,5 +29,20 @@ fn main() {
         let us = t.elapsed().as_secs_f64() / n as f64 * 1e6;
         let ray = ray_length(&cs, &ctx, &r.1, norm).unwrap();
         println!("epsilon {norm:?}: {:.9} (ray along the minimiser {:.9}), {us:.0} us per evaluation (target 200 us)", r.0, ray);
+    }
+    #[cfg(feature = "qhull")]
+    for edges in [8, 32] {
+        use graspswarm::quality::linearized::epsilon_linearized;
+        let t = std::time::Instant::now();
+        let n = 20;
+        let mut e = None;
+        for _ in 0..n {
+            e = epsilon_linearized(&cs, &ctx, edges);
+        }
+        let us = t.elapsed().as_secs_f64() / n as f64 * 1e6;
+        println!(
+            "epsilon L1 linearised, {edges} edges per cone (Qhull, as GraspIt): {:.9}, {us:.0} us per evaluation",
+            e.unwrap_or(f64::NAN)
+        );
     }
 }

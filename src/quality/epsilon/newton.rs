@@ -56,6 +56,15 @@ struct Model {
     hess: Option<(Real, V6)>,
 }
 
+impl Model {
+    /// The placeholder of a piece outside the equations.
+    const NONE: Model = Model {
+        value: 0.0,
+        grad: [0.0; 6],
+        hess: None,
+    };
+}
+
 fn model(w: &ContactWrenches, s: &Structure, u: &V6) -> Model {
     let an = dot(u, &w.normal);
     let a1 = dot(u, &w.tangent[0]);
@@ -106,12 +115,13 @@ fn kink_rows(w: &ContactWrenches, s: &Structure, out: &mut [V6; 3]) -> usize {
 }
 
 /// Gaussian elimination with partial pivoting on the leading `n x n` block; `false` when
-/// singular.
+/// singular. Plain index loops over the fixed-size rows (`n <= N` lets the bounds checks go):
+/// the iterator version spent most of its instructions in the adapters.
 pub(crate) fn solve<const N: usize>(a: &mut [[Real; N]; N], b: &mut [Real; N], n: usize) -> bool {
     let n = n.min(N);
     let mut scale: Real = 0.0;
     for row in a.iter().take(n) {
-        for v in &row[..n] {
+        for &v in &row[..n] {
             scale = scale.max(v.abs());
         }
     }
@@ -121,9 +131,10 @@ pub(crate) fn solve<const N: usize>(a: &mut [[Real; N]; N], b: &mut [Real; N], n
     for c in 0..n {
         let mut p = c;
         let mut best = a[c][c].abs();
-        for (r, row) in a.iter().enumerate().take(n).skip(c + 1) {
-            if row[c].abs() > best {
-                best = row[c].abs();
+        for r in c + 1..n {
+            let v = a[r][c].abs();
+            if v > best {
+                best = v;
                 p = r;
             }
         }
@@ -134,16 +145,18 @@ pub(crate) fn solve<const N: usize>(a: &mut [[Real; N]; N], b: &mut [Real; N], n
             a.swap(c, p);
             b.swap(c, p);
         }
-        let (top, rest) = a.split_at_mut(c + 1);
-        let pivot = &top[c];
+        let pivot = a[c];
         let inv = 1.0 / pivot[c];
-        for (i, row) in rest.iter_mut().take(n - c - 1).enumerate() {
-            let f = row[c] * inv;
+        let bc = b[c];
+        for r in c + 1..n {
+            let f = a[r][c] * inv;
             if f != 0.0 {
-                for (x, y) in row[c..n].iter_mut().zip(&pivot[c..n]) {
-                    *x -= f * y;
+                let row = &mut a[r];
+                // Column c is never read again below the pivot: start right of it.
+                for k in c + 1..n {
+                    row[k] -= f * pivot[k];
                 }
-                b[c + 1 + i] -= f * b[c];
+                b[r] -= f * bc;
             }
         }
     }
@@ -258,8 +271,17 @@ pub(crate) fn newton(ws: &[ContactWrenches], st: &[Structure], u0: &V6, norm: No
         .fold(1e-300, Real::max);
     let mut converged = false;
     let mut first: Option<Real> = None;
+    // Refilled every iteration; inactive pieces are not in the equations, so not modelled.
+    let mut models = models;
     for iter in 0..20 {
-        let models: Vec<Model> = (0..k).map(|j| model(&ws[j], &st[j], &u)).collect();
+        models.clear();
+        models.extend((0..k).map(|j| {
+            if st[j].role == Role::Inactive {
+                Model::NONE
+            } else {
+                model(&ws[j], &st[j], &u)
+            }
+        }));
         let mut a = [[0.0; MAXN]; MAXN];
         let mut r = [0.0; MAXN];
         // Stationarity residual and its Jacobian.
@@ -358,12 +380,14 @@ pub(crate) fn newton(ws: &[ContactWrenches], st: &[Structure], u0: &V6, norm: No
     }
     for j in 0..k {
         let wj = weight(st, &eq, &lam, j);
-        let mine: Vec<Real> = rows
-            .iter()
-            .zip(&sig)
-            .filter(|((o, _), _)| *o == j)
-            .map(|(_, s)| *s)
-            .collect();
+        // This contact's kink multipliers (at most 3: two tangential, one torsional).
+        let mut mine = [0.0; 3];
+        for (slot, (_, s)) in mine
+            .iter_mut()
+            .zip(rows.iter().zip(&sig).filter(|((o, _), _)| *o == j))
+        {
+            *slot = *s;
+        }
         let w = &ws[j];
         let mut i = 0;
         if st[j].tan_kink && st[j].role != Role::Inactive {
