@@ -27,22 +27,21 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 fn problem(object: &str, mode: ContactMode, objectives: &[&str]) -> GraspProblem {
-    // The paper's setup approaches from straight above; the extension uses the default
-    // (45 degrees from above), where the cube has feasible grasps.
-    let wrist = if mode == ContactMode::Paper {
-        graspswarm::grasp::WristMode::Fixed {
-            approach: graspswarm::math::UnitVec3::new_normalize(-graspswarm::math::Vec3::z()),
-        }
+    // The paper's setup approaches from straight above; the extension uses `plan`'s default
+    // (45 degrees from above, where the cube has feasible grasps; straight down the barrel).
+    let object = Object::builtin(object).unwrap();
+    let approach = if mode == ContactMode::Paper {
+        graspswarm::math::UnitVec3::new_normalize(-graspswarm::math::Vec3::z())
     } else {
-        GraspSettings::default().wrist
+        graspswarm::grasp::default_approach(&object)
     };
     let settings = GraspSettings {
         contacts: mode,
-        wrist,
+        wrist: graspswarm::grasp::WristMode::Fixed { approach },
         objectives: objectives.iter().map(|s| s.to_string()).collect(),
         ..Default::default()
     };
-    GraspProblem::new(human_hand(), Object::builtin(object).unwrap(), settings).unwrap()
+    GraspProblem::new(human_hand(), object, settings).unwrap()
 }
 
 /// Hypervolume against stability 1 and mngf 10 m|g| (the `plan` command's default reference),

@@ -462,10 +462,10 @@ fn plan_without_a_feasible_grasp_says_why() {
     );
 }
 
-/// `--approach auto` (the default): the palm faces down a mesh (resting z up) and 45 degrees
-/// down the built-in shapes; an explicit direction is taken as given.
+/// `--approach auto` (the default): the palm faces down a mesh (resting z up) and the barrel,
+/// and 45 degrees down the other built-in shapes; an explicit direction is taken as given.
 #[test]
-fn default_approach_is_straight_down_for_meshes() {
+fn default_approach_is_straight_down_for_meshes_and_the_barrel() {
     let banana = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/objects/011_banana.stl");
     let out = temp("approach.json", b"");
     let palm_z = |extra: &[&str]| {
@@ -494,6 +494,8 @@ fn default_approach_is_straight_down_for_meshes() {
     let h = std::f64::consts::FRAC_1_SQRT_2;
     assert!(near(palm_z(&["--object", banana]), [0.0, 0.0, -1.0]));
     assert!(near(palm_z(&["--object", "cube"]), [0.0, h, -h]));
+    assert!(near(palm_z(&["--object", "sphere"]), [0.0, h, -h]));
+    assert!(near(palm_z(&["--object", "barrel"]), [0.0, 0.0, -1.0]));
     let given = palm_z(&["--object", banana, "--approach", "0,1,-1"]);
     assert!(near(given, [0.0, h, -h]), "{given:?}");
     assert!(near(

@@ -370,9 +370,16 @@ fn plan_command_table_json_and_errors() {
 #[test]
 fn defaults_give_ten_distinct_non_dominated_feasible_grasps_on_each_object() {
     // The `plan` defaults: smpso, 100 particles, 50 iterations, (stability, mngf), close
-    // mode, the default fixed wrist, seed 1.
+    // mode, the fixed wrist at the object's default approach, seed 1.
     for object in ["sphere", "cube", "barrel"] {
-        let p = problem(object, ContactMode::Close, &["stability", "mngf"]);
+        let o = Object::builtin(object).unwrap();
+        let settings = GraspSettings {
+            wrist: graspswarm::grasp::WristMode::Fixed {
+                approach: graspswarm::grasp::default_approach(&o),
+            },
+            ..Default::default()
+        };
+        let p = GraspProblem::new(human_hand(), o, settings).unwrap();
         let driver = Driver {
             threads: 2,
             ..Driver::new(Termination::iterations(50))
