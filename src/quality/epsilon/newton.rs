@@ -482,17 +482,143 @@ pub(crate) fn structures_near(ws: &[ContactWrenches], u: &V6, norm: Norm) -> Vec
     let mut out = Vec::new();
     for r in roles {
         for kappa in [0.0, 1e-3, 3e-2, 0.15] {
-            out.push(
-                r.iter()
-                    .enumerate()
-                    .map(|(j, &role)| Structure {
-                        role,
-                        tan_kink: role != Role::Inactive && tan[j] <= kappa * scale,
-                        tor_kink: role != Role::Inactive && ws[j].soft && tor[j] <= kappa * scale,
-                    })
-                    .collect(),
-            );
+            let st: Vec<Structure> = r
+                .iter()
+                .enumerate()
+                .map(|(j, &role)| Structure {
+                    role,
+                    tan_kink: role != Role::Inactive && tan[j] <= kappa * scale,
+                    tor_kink: role != Role::Inactive && ws[j].soft && tor[j] <= kappa * scale,
+                })
+                .collect();
+            // Newton's method would at best find a saddle there.
+            if norm == Norm::L1 && !can_be_minimum(ws, &st) {
+                continue;
+            }
+            out.push(st);
         }
     }
     out
+}
+
+/// Whether an L1 structure can hold a local minimum. With `s` smooth hard pieces active and
+/// none at a kink, the directions along which they stay equal to first order (`g_j . d = 0`
+/// at a stationary point) span at least `6 - s` dimensions, on which the Lagrangian's
+/// curvature `sum_j lambda_j mu_j / |a_t,j| q_j q_j^T - h I` must be positive semi-definite;
+/// the sum has rank at most `s`, so for `s < 3` the two subspaces meet in some `d` where the
+/// curvature is `-h |d|^2 < 0`: a saddle, not a minimum. (Skipping these structures changes
+/// no value over the `eps_misses` motions and saves 5% of the instructions.)
+fn can_be_minimum(ws: &[ContactWrenches], st: &[Structure]) -> bool {
+    let mut active = 0;
+    for (w, s) in ws.iter().zip(st) {
+        if s.role == Role::Inactive {
+            continue;
+        }
+        if w.soft || s.tan_kink || s.tor_kink {
+            return true;
+        }
+        active += 1;
+    }
+    active >= 3
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::Vec3;
+    use crate::quality::{contact_wrenches, GraspContext};
+
+    /// What [`can_be_minimum`] rules out: every stationary point Newton's method finds for one
+    /// or two smooth hard pieces is a saddle. The direction orthogonal to the pieces'
+    /// gradients, to their curvature directions and to `u` (at most 5 conditions in six
+    /// dimensions) keeps both pieces unchanged to second order while the sphere bends away, so
+    /// the support value falls there by about `h eps^2 / 2`.
+    #[test]
+    fn one_or_two_smooth_hard_pieces_give_only_saddles() {
+        let mut saddles = 0;
+        for (k, tilt, mu) in [(5, 0.3, 0.5), (4, 0.2, 0.6), (3, 0.0, 0.8)] {
+            let cs = crate::contact::sphere_contacts(k, 0.03, tilt, mu);
+            let ctx = GraspContext::new(Vec3::zeros(), 0.03);
+            let ws: Vec<ContactWrenches> = cs.iter().map(|c| contact_wrenches(c, &ctx)).collect();
+            for u0 in crate::quality::ball_directions(300) {
+                let mut order: Vec<usize> = (0..k).collect();
+                let vals: Vec<Real> = ws
+                    .iter()
+                    .map(|w| super::super::piece_value(w, &u0))
+                    .collect();
+                order.sort_by(|&a, &b| vals[b].total_cmp(&vals[a]));
+                for m in 1..=2 {
+                    let st: Vec<Structure> = (0..k)
+                        .map(|j| Structure {
+                            role: if order[..m].contains(&j) {
+                                Role::Equal
+                            } else {
+                                Role::Inactive
+                            },
+                            tan_kink: false,
+                            tor_kink: false,
+                        })
+                        .collect();
+                    assert!(!can_be_minimum(&ws, &st));
+                    let Some(v) = newton(&ws, &st, &u0, Norm::L1) else {
+                        continue;
+                    };
+                    let h = super::super::support(&ws, &v, Norm::L1);
+                    // Gram-Schmidt: u, then each active piece's gradient and curvature
+                    // direction; the standard axis farthest from their span is the direction.
+                    let mut basis: Vec<V6> = Vec::new();
+                    let mut add = |mut x: V6, basis: &mut Vec<V6>| {
+                        for b in basis.iter() {
+                            let d = dot(&x, b);
+                            x.iter_mut().zip(b).for_each(|(xi, bi)| *xi -= d * bi);
+                        }
+                        let l = dot(&x, &x).sqrt();
+                        if l > 1e-9 {
+                            basis.push(x.map(|xi| xi / l));
+                        }
+                    };
+                    add(v, &mut basis);
+                    for &j in &order[..m] {
+                        let md = model(&ws[j], &st[j], &v);
+                        add(md.grad, &mut basis);
+                        if let Some((_, q)) = md.hess {
+                            add(q, &mut basis);
+                        }
+                    }
+                    let before = basis.len();
+                    for a in 0..6 {
+                        let mut e = [0.0; 6];
+                        e[a] = 1.0;
+                        add(e, &mut basis);
+                    }
+                    assert!(before <= 5 && basis.len() == 6, "{before}");
+                    let d = basis[before];
+                    // Small enough that no inactive piece can reach the value (each moves by
+                    // at most |g_j| eps); points with a piece nearly tied are not of this
+                    // structure and are skipped.
+                    let mut margin = Real::INFINITY;
+                    for j in order[m..].iter().copied() {
+                        let md = model(&ws[j], &st[j], &v);
+                        let g = dot(&md.grad, &md.grad).sqrt();
+                        let vj = super::super::piece_value(&ws[j], &v);
+                        margin = margin.min((h - vj) / (2.0 * g.max(1e-300)));
+                    }
+                    if margin < 1e-5 {
+                        continue;
+                    }
+                    let eps = margin.min(1e-3);
+                    let mut w: V6 = std::array::from_fn(|c| v[c] + eps * d[c]);
+                    let l = dot(&w, &w).sqrt();
+                    w.iter_mut().for_each(|x| *x /= l);
+                    let hw = super::super::support(&ws, &w, Norm::L1);
+                    assert!(
+                        hw < h - 0.4 * h * eps * eps,
+                        "k {k} m {m}: {hw} not below {h} along the saddle direction"
+                    );
+                    saddles += 1;
+                }
+            }
+        }
+        assert!(saddles >= 20, "only {saddles} stationary points found");
+    }
 }
