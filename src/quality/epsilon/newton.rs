@@ -567,7 +567,7 @@ mod tests {
                     // Gram-Schmidt: u, then each active piece's gradient and curvature
                     // direction; the standard axis farthest from their span is the direction.
                     let mut basis: Vec<V6> = Vec::new();
-                    let mut add = |mut x: V6, basis: &mut Vec<V6>| {
+                    let add = |mut x: V6, basis: &mut Vec<V6>| {
                         for b in basis.iter() {
                             let d = dot(&x, b);
                             x.iter_mut().zip(b).for_each(|(xi, bi)| *xi -= d * bi);
