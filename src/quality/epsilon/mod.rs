@@ -144,8 +144,23 @@ pub fn support(ws: &[ContactWrenches], u: &V6, norm: Norm) -> Real {
 fn min_norm_point(pts: &[V6]) -> V6 {
     const CAP: usize = 8;
     let n = pts.len();
-    if n == 0 {
-        return [0.0; 6];
+    match n {
+        0 => return [0.0; 6],
+        1 => return pts[0],
+        2 => {
+            // The segment's nearest point to the origin, in closed form (most descent steps
+            // have one or two candidates).
+            let (p, q) = (&pts[0], &pts[1]);
+            let e: V6 = std::array::from_fn(|k| q[k] - p[k]);
+            let ee = dot(&e, &e);
+            let t = if ee > 0.0 {
+                (-dot(p, &e) / ee).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            return std::array::from_fn(|k| p[k] + t * e[k]);
+        }
+        _ => {}
     }
     let first = (0..n)
         .min_by(|&a, &b| dot(&pts[a], &pts[a]).total_cmp(&dot(&pts[b], &pts[b])))
