@@ -139,6 +139,42 @@ pub fn support(ws: &[ContactWrenches], u: &V6, norm: Norm) -> Real {
     }
 }
 
+/// [`support`] at four directions at once (`u.len() == 4`), in lanes the compiler vectorises:
+/// each lane does [`piece_value`]'s operations in its order, so the values are the same bits.
+fn support4(ws: &[ContactWrenches], u: &[V6], norm: Norm) -> [Real; 4] {
+    let lanes = |k: usize| -> [Real; 4] { std::array::from_fn(|l| u[l][k]) };
+    let c: [[Real; 4]; 6] = std::array::from_fn(lanes);
+    // `dot`'s sum, from its first product (adding it to `Sum`'s -0.0 changes no bit).
+    let dot4 = |v: &V6| -> [Real; 4] {
+        let mut s: [Real; 4] = std::array::from_fn(|l| c[0][l] * v[0]);
+        for k in 1..6 {
+            for l in 0..4 {
+                s[l] += c[k][l] * v[k];
+            }
+        }
+        s
+    };
+    let mut h: [Real; 4] = [if norm == Norm::L1 { 0.0 } else { -0.0 }; 4];
+    for w in ws {
+        let (an, a1, a2) = (dot4(&w.normal), dot4(&w.tangent[0]), dot4(&w.tangent[1]));
+        let mut v: [Real; 4] =
+            std::array::from_fn(|l| an[l] + w.mu * (a1[l] * a1[l] + a2[l] * a2[l]).sqrt());
+        if w.soft {
+            let ar = dot4(&w.torsion);
+            for l in 0..4 {
+                v[l] += w.gamma * ar[l].abs();
+            }
+        }
+        for l in 0..4 {
+            h[l] = match norm {
+                Norm::L1 => h[l].max(v[l]),
+                Norm::Linf => h[l] + v[l].max(0.0),
+            };
+        }
+    }
+    h
+}
+
 /// Minimum-norm point of the convex hull of `pts` (Wolfe 1976). The corral holds affinely
 /// independent points, at most 7 in six dimensions, so every array is on the stack.
 fn min_norm_point(pts: &[V6]) -> V6 {
@@ -651,11 +687,16 @@ pub(crate) fn search(ws: &[ContactWrenches], norm: Norm, p: &Search) -> (Real, V
             }
         }
     };
-    let mut scored: Vec<(Real, usize)> = dirs
-        .iter()
-        .enumerate()
-        .map(|(i, u)| (support(ws, u, norm), i))
-        .collect();
+    let mut scored: Vec<(Real, usize)> = Vec::with_capacity(dirs.len());
+    let mut blocks = dirs.chunks_exact(4);
+    for (b, block) in blocks.by_ref().enumerate() {
+        let h = support4(ws, block, norm);
+        scored.extend((0..4).map(|l| (h[l], 4 * b + l)));
+    }
+    let done = scored.len();
+    for (i, u) in blocks.remainder().iter().enumerate() {
+        scored.push((support(ws, u, norm), done + i));
+    }
     // The best `descents` in order of value, ties by index (as a stable sort would order
     // them), without sorting the rest.
     let by_value = |a: &(Real, usize), b: &(Real, usize)| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1));
@@ -846,6 +887,30 @@ mod tests {
                 for _ in 0..200 {
                     let u: V6 = std::array::from_fn(|_| 2.0 * rnd() - 1.0);
                     assert_eq!(piece_value(&w, &u).to_bits(), piece(&w, &u).0.to_bits());
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn support4_is_support_to_the_bit() {
+        let mut rnd = super::sweep_tests::lcg(11);
+        for model in [ContactModel::Hard, ContactModel::Soft { gamma: 0.03 }] {
+            let cs: Vec<Contact> = grasp(5, 0.3, 0.6)
+                .into_iter()
+                .map(|c| Contact { model, ..c })
+                .collect();
+            let ctx = GraspContext::new(Vec3::zeros(), 0.03);
+            let ws: Vec<ContactWrenches> = cs.iter().map(|c| contact_wrenches(c, &ctx)).collect();
+            for norm in [Norm::L1, Norm::Linf] {
+                for _ in 0..100 {
+                    let u: Vec<V6> = (0..4)
+                        .map(|_| std::array::from_fn(|_| 2.0 * rnd() - 1.0))
+                        .collect();
+                    let h = support4(&ws, &u, norm);
+                    for l in 0..4 {
+                        assert_eq!(h[l].to_bits(), support(&ws, &u[l], norm).to_bits());
+                    }
                 }
             }
         }
