@@ -1,13 +1,15 @@
 //! Criterion benches for the quality metrics' speed targets: stability for 5 contacts
-//! (<= 200 ns), mngf with one task wrench (<= 100 us) and with gravity6 (<= 300 us), on five
-//! hard contacts spread over a sphere; the planner's task-cone distance (the graded violation
-//! of grasps that cannot resist their task wrenches).
+//! (<= 200 ns), mngf with one task wrench (<= 100 us) and with gravity6 (<= 300 us), the exact
+//! epsilon-l1 (<= 200 us, not met: 1.6 ms in a slow session), on five hard contacts spread over a sphere;
+//! the planner's task-cone distance (the graded violation of grasps that cannot resist their
+//! task wrenches).
 
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
 use criterion::{criterion_group, criterion_main, Criterion};
 
 use graspswarm::math::Vec3;
+use graspswarm::quality::epsilon::{Epsilon, Norm};
 use graspswarm::quality::{mngf::Mngf, stability::Stability, GraspContext, QualityMetric, TaskSet};
 use std::hint::black_box;
 
@@ -26,6 +28,9 @@ fn benches(c: &mut Criterion) {
     });
     c.bench_function("mngf/5_hard_contacts_gravity6", |b| {
         b.iter(|| Mngf.evaluate(black_box(&contacts), &ctx))
+    });
+    c.bench_function("epsilon_l1/5_hard_contacts", |b| {
+        b.iter(|| Epsilon(Norm::L1).evaluate(black_box(&contacts), &ctx))
     });
     // The planner's grading of grasps that cannot resist their tasks: six cone distances.
     let one_side: Vec<_> = contacts
