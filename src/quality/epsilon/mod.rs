@@ -386,7 +386,8 @@ fn refine(ws: &[ContactWrenches], mut u: V6, norm: Norm, steps: usize) -> (Real,
         let mut t = step.min(0.5);
         let mut moved = false;
         for _ in 0..40 {
-            let mut v: V6 = std::array::from_fn(|k| t.cos() * u[k] + t.sin() * e[k]);
+            let (st, ct) = crate::math::sin_cos(t);
+            let mut v: V6 = std::array::from_fn(|k| ct * u[k] + st * e[k]);
             normalise(&mut v);
             let hv = support(ws, &v, norm);
             if hv < h - 1e-3 * t * dn {
