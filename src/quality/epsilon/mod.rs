@@ -875,20 +875,25 @@ mod tests {
         crate::contact::sphere_contacts(k, 0.03, tilt, mu)
     }
 
+    /// The unit wrenches of a five-contact grasp, hard and then soft.
+    fn hard_and_soft_wrenches() -> [Vec<ContactWrenches>; 2] {
+        [ContactModel::Hard, ContactModel::Soft { gamma: 0.03 }].map(|model| {
+            let ctx = GraspContext::new(Vec3::zeros(), 0.03);
+            grasp(5, 0.3, 0.6)
+                .into_iter()
+                .map(|c| contact_wrenches(&Contact { model, ..c }, &ctx))
+                .collect()
+        })
+    }
+
     #[test]
     fn piece_value_is_the_value_of_piece_to_the_bit() {
         let mut rnd = super::sweep_tests::lcg(3);
-        for model in [ContactModel::Hard, ContactModel::Soft { gamma: 0.03 }] {
-            let cs: Vec<Contact> = grasp(5, 0.3, 0.6)
-                .into_iter()
-                .map(|c| Contact { model, ..c })
-                .collect();
-            let ctx = GraspContext::new(Vec3::zeros(), 0.03);
-            for c in &cs {
-                let w = contact_wrenches(c, &ctx);
+        for ws in hard_and_soft_wrenches() {
+            for w in &ws {
                 for _ in 0..200 {
                     let u: V6 = std::array::from_fn(|_| 2.0 * rnd() - 1.0);
-                    assert_eq!(piece_value(&w, &u).to_bits(), piece(&w, &u).0.to_bits());
+                    assert_eq!(piece_value(w, &u).to_bits(), piece(w, &u).0.to_bits());
                 }
             }
         }
@@ -897,13 +902,7 @@ mod tests {
     #[test]
     fn support4_is_support_to_the_bit() {
         let mut rnd = super::sweep_tests::lcg(11);
-        for model in [ContactModel::Hard, ContactModel::Soft { gamma: 0.03 }] {
-            let cs: Vec<Contact> = grasp(5, 0.3, 0.6)
-                .into_iter()
-                .map(|c| Contact { model, ..c })
-                .collect();
-            let ctx = GraspContext::new(Vec3::zeros(), 0.03);
-            let ws: Vec<ContactWrenches> = cs.iter().map(|c| contact_wrenches(c, &ctx)).collect();
+        for ws in hard_and_soft_wrenches() {
             for norm in [Norm::L1, Norm::Linf] {
                 for _ in 0..100 {
                     let u: Vec<V6> = (0..4)
