@@ -46,9 +46,9 @@
 //! and descents, 6 times the steps and 1.5 times the polishes. One evaluation of five contacts
 //! is 12.3 million instructions (15.9 million, 1.2-1.5 ms, before Newton's method skipped the
 //! structures that hold only saddles and the samples went four to a lane), 1.6-1.7 ms in a
-//! slow session (the first of a process
-//! also builds the direction set, 8 ms). GraspIt's linearised epsilon through Qhull
-//! (`quality::linearized`, feature `qhull`) takes 4 times as long with 8 edges per cone, and 4% low.
+//! slow session (the first of a process also builds the direction set, 8 ms). GraspIt's
+//! linearised epsilon through Qhull (`quality::linearized`, feature `qhull`) takes 4 times as
+//! long with 8 edges per cone, and is 4% low.
 //!
 //! ```
 //! use graspswarm::contact::{Contact, ContactModel};

@@ -206,7 +206,8 @@ pub(crate) fn newton(ws: &[ContactWrenches], st: &[Structure], u0: &V6, norm: No
         return None;
     }
     let mut u = *u0;
-    let models: Vec<Model> = (0..k).map(|j| model(&ws[j], &st[j], &u)).collect();
+    // Refilled every Newton iteration below.
+    let mut models: Vec<Model> = (0..k).map(|j| model(&ws[j], &st[j], &u)).collect();
     let mut t = eq
         .iter()
         .map(|&j| models[j].value)
@@ -271,9 +272,8 @@ pub(crate) fn newton(ws: &[ContactWrenches], st: &[Structure], u0: &V6, norm: No
         .fold(1e-300, Real::max);
     let mut converged = false;
     let mut first: Option<Real> = None;
-    // Refilled every iteration; inactive pieces are not in the equations, so not modelled.
-    let mut models = models;
     for iter in 0..20 {
+        // Inactive pieces are not in the equations, so not modelled.
         models.clear();
         models.extend((0..k).map(|j| {
             if st[j].role == Role::Inactive {
