@@ -30,16 +30,19 @@ fn problem(object: &str, mode: ContactMode, objectives: &[&str]) -> GraspProblem
     // The paper's setup approaches from straight above; the extension uses `plan`'s default
     // (45 degrees from above, where the cube has feasible grasps; straight down the barrel).
     let object = Object::builtin(object).unwrap();
-    let approach = if mode == ContactMode::Paper {
-        graspswarm::math::UnitVec3::new_normalize(-graspswarm::math::Vec3::z())
+    let defaults = GraspSettings::for_object(&object);
+    let wrist = if mode == ContactMode::Paper {
+        graspswarm::grasp::WristMode::Fixed {
+            approach: graspswarm::math::UnitVec3::new_normalize(-graspswarm::math::Vec3::z()),
+        }
     } else {
-        graspswarm::grasp::default_approach(&object)
+        defaults.wrist
     };
     let settings = GraspSettings {
         contacts: mode,
-        wrist: graspswarm::grasp::WristMode::Fixed { approach },
+        wrist,
         objectives: objectives.iter().map(|s| s.to_string()).collect(),
-        ..Default::default()
+        ..defaults
     };
     GraspProblem::new(human_hand(), object, settings).unwrap()
 }

@@ -373,12 +373,7 @@ fn defaults_give_ten_distinct_non_dominated_feasible_grasps_on_each_object() {
     // mode, the fixed wrist at the object's default approach, seed 1.
     for object in ["sphere", "cube", "barrel"] {
         let o = Object::builtin(object).unwrap();
-        let settings = GraspSettings {
-            wrist: graspswarm::grasp::WristMode::Fixed {
-                approach: graspswarm::grasp::default_approach(&o),
-            },
-            ..Default::default()
-        };
+        let settings = GraspSettings::for_object(&o);
         let p = GraspProblem::new(human_hand(), o, settings).unwrap();
         let driver = Driver {
             threads: 2,

@@ -116,6 +116,27 @@ pub struct GraspSettings {
     pub clearance: Real,
 }
 
+impl GraspSettings {
+    /// The defaults with the wrist fixed at `object`'s default approach
+    /// ([`default_approach`]), as `plan` sets it; [`GraspSettings::default`] approaches every
+    /// object at 45 degrees ([`DEFAULT_APPROACH`]).
+    ///
+    /// ```
+    /// use graspswarm::grasp::{GraspSettings, WristMode};
+    /// use graspswarm::object::Object;
+    /// let s = GraspSettings::for_object(&Object::builtin("barrel").unwrap());
+    /// assert!(matches!(s.wrist, WristMode::Fixed { approach } if approach.z == -1.0));
+    /// ```
+    pub fn for_object(object: &Object) -> GraspSettings {
+        GraspSettings {
+            wrist: WristMode::Fixed {
+                approach: default_approach(object),
+            },
+            ..Default::default()
+        }
+    }
+}
+
 impl Default for GraspSettings {
     fn default() -> Self {
         GraspSettings {
