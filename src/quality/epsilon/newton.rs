@@ -96,6 +96,19 @@ fn model(w: &ContactWrenches, s: &Structure, u: &V6) -> Model {
     Model { value, grad, hess }
 }
 
+/// Every piece's model at `u` into `out`; inactive pieces are not in the equations, so get
+/// [`Model::NONE`].
+fn fill_models(ws: &[ContactWrenches], st: &[Structure], u: &V6, out: &mut Vec<Model>) {
+    out.clear();
+    out.extend(ws.iter().zip(st).map(|(w, s)| {
+        if s.role == Role::Inactive {
+            Model::NONE
+        } else {
+            model(w, s, u)
+        }
+    }));
+}
+
 /// Kink rows of a contact: the tangent wrenches at a tangential kink, the torsion wrench at a
 /// torsional one.
 fn kink_rows(w: &ContactWrenches, s: &Structure, out: &mut [V6; 3]) -> usize {
@@ -207,7 +220,8 @@ pub(crate) fn newton(ws: &[ContactWrenches], st: &[Structure], u0: &V6, norm: No
     }
     let mut u = *u0;
     // Refilled every Newton iteration below.
-    let mut models: Vec<Model> = (0..k).map(|j| model(&ws[j], &st[j], &u)).collect();
+    let mut models: Vec<Model> = Vec::with_capacity(k);
+    fill_models(ws, st, &u, &mut models);
     let mut t = eq
         .iter()
         .map(|&j| models[j].value)
@@ -273,15 +287,7 @@ pub(crate) fn newton(ws: &[ContactWrenches], st: &[Structure], u0: &V6, norm: No
     let mut converged = false;
     let mut first: Option<Real> = None;
     for iter in 0..20 {
-        // Inactive pieces are not in the equations, so not modelled.
-        models.clear();
-        models.extend((0..k).map(|j| {
-            if st[j].role == Role::Inactive {
-                Model::NONE
-            } else {
-                model(&ws[j], &st[j], &u)
-            }
-        }));
+        fill_models(ws, st, &u, &mut models);
         let mut a = [[0.0; MAXN]; MAXN];
         let mut r = [0.0; MAXN];
         // Stationarity residual and its Jacobian.
