@@ -126,7 +126,7 @@ fn main() {
         "\n## The extension: smpso on (stability, mngf), close mode, 100 x 50\n"
     )
     .unwrap();
-    writeln!(md, "Hypervolume with reference point (stability 1, mngf 10 m|g|, ten times the object's weight) over the feasible archive; seed 1, two threads. The single-objective row is pso on stability (close mode), scored on both objectives; random search draws as many uniform pre-shapes as smpso evaluates.\n").unwrap();
+    writeln!(md, "Hypervolume with reference point (stability 1, mngf 10 m|g|, ten times the object's weight) over the feasible archive; seed 1, two threads. The single-objective row is pso on stability (close mode), scored on both objectives; random search evaluates as many pre-shapes as smpso does, the swarm's starting guess (the open hand) and then uniform ones.\n").unwrap();
     writeln!(md, "| object | smpso front size | smpso HV | pso (stability only) HV | random search HV | smpso wall s |").unwrap();
     writeln!(md, "|---|---|---|---|---|---|").unwrap();
     for object in ["sphere", "cube", "barrel"] {
@@ -156,15 +156,22 @@ fn main() {
         } else {
             0.0
         };
-        // Random search with the same evaluations.
+        // Random search with the same evaluations, from the swarm's starting guesses (the
+        // open hand) on.
         let mut rng = SwarmRng::seed_from_u64(1);
         let mut nd: Vec<Vec<f64>> = Vec::new();
         let n = p.num_variables();
         let mut x = vec![0.0; n];
-        for _ in 0..r.progress.evaluations {
-            for (j, xj) in x.iter_mut().enumerate() {
-                let (l, u) = p.bounds(j);
-                *xj = l + (u - l) * rng.random::<f64>();
+        let guesses = p.initial_guesses();
+        for k in 0..r.progress.evaluations {
+            match guesses.get(k) {
+                Some(g) => x.copy_from_slice(g),
+                None => {
+                    for (j, xj) in x.iter_mut().enumerate() {
+                        let (l, u) = p.bounds(j);
+                        *xj = l + (u - l) * rng.random::<f64>();
+                    }
+                }
             }
             let cv = p.evaluate(&x, &mut f, &mut ws);
             if cv > 0.0

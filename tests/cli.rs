@@ -422,8 +422,10 @@ fn plan_without_a_feasible_grasp_says_why() {
         assert_eq!(code, 0, "{err}");
         out
     };
-    // Two particles, one iteration: a single fingertip touches.
-    let out = plan(&["--particles", "2", "--seed", "3"]);
+    // Two particles, one iteration, the fingertips where the joint angles put them: a single
+    // fingertip touches. (Closing fingers start from the open hand, which touches with all
+    // five.)
+    let out = plan(&["--particles", "2", "--seed", "5", "--contact-mode", "paper"]);
     assert!(out.contains("(0 feasible)"), "{out}");
     assert!(out.contains("no feasible grasp: the least infeasible is shown (1 fingertip contacts, at least 3 needed;"), "{out}");
     // It suggests what else to try: the searched wrist from a fixed one, and back.
@@ -434,9 +436,9 @@ fn plan_without_a_feasible_grasp_says_why() {
         out.contains("the fixed wrist (--wrist fixed) from some --approach"),
         "{out}"
     );
-    // Four particles: three fingertips on one side, which cannot hold the cube's weight in
-    // every direction, and a link in the way.
-    let out = plan(&["--particles", "4", "--seed", "1"]);
+    // Three particles of the searched wrist: fingertips on too few sides to hold the cube's
+    // weight in every direction, and a link in the way.
+    let out = plan(&["--particles", "3", "--seed", "5", "--wrist", "free"]);
     assert!(
         out.contains("mngf infeasible: some task wrench cannot be resisted"),
         "{out}"

@@ -241,3 +241,49 @@ fn smpso_reaches_the_published_quality_on_zdt1() {
     assert!(igd(&f, &Zdt::new(1).front(1000)) < 0.005);
     assert_eq!(r.archive.len(), 100);
 }
+
+/// Binh and Korn with three starting guesses: one in the bounds, one out of them with a NaN,
+/// one of the wrong length.
+struct Guessed;
+impl Problem for Guessed {
+    type Workspace = ();
+    fn name(&self) -> &str {
+        "binh-korn-guessed"
+    }
+    fn num_variables(&self) -> usize {
+        2
+    }
+    fn num_objectives(&self) -> usize {
+        2
+    }
+    fn bounds(&self, i: usize) -> (f64, f64) {
+        BinhKorn.bounds(i)
+    }
+    fn new_workspace(&self) {}
+    fn evaluate(&self, x: &[f64], f: &mut [f64], ws: &mut ()) -> f64 {
+        BinhKorn.evaluate(x, f, ws)
+    }
+    fn initial_guesses(&self) -> Vec<Vec<f64>> {
+        vec![vec![1.0, 2.0], vec![1.0], vec![9.0, f64::NAN]]
+    }
+}
+
+#[test]
+fn swarms_start_at_the_problems_guesses_and_elsewhere_where_they_would_have() {
+    use graspswarm::mopso::Swarm;
+    use rand::SeedableRng;
+    let plain = Swarm::random(&BinhKorn, 10, &mut SwarmRng::seed_from_u64(4));
+    let guessed = Swarm::random(&Guessed, 10, &mut SwarmRng::seed_from_u64(4));
+    // The first guess as it is; the wrong-length one ignored; the third clamped to the upper
+    // bound of x, its NaN y left at the random draw.
+    assert_eq!(&guessed.x[..2], &[1.0, 2.0]);
+    assert_eq!(&guessed.x[2..4], &[5.0, plain.x[3]]);
+    assert_eq!(&guessed.x[4..], &plain.x[4..]);
+    // Every algorithm starts from them: the guess is evaluated in the first generation.
+    let driver = Driver::new(Termination::iterations(0));
+    let (st, _) = driver.run(&Smpso::default(), &Guessed, 4, &mut []);
+    assert_eq!(&st.swarm.x[..2], &[1.0, 2.0]);
+    let mut f = [0.0; 2];
+    BinhKorn.evaluate(&[1.0, 2.0], &mut f, &mut ());
+    assert_eq!(&st.swarm.f[..2], &f);
+}

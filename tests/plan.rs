@@ -399,3 +399,31 @@ fn defaults_give_ten_distinct_non_dominated_feasible_grasps_on_each_object() {
         );
     }
 }
+
+#[test]
+fn close_mode_with_the_fixed_wrist_starts_from_the_open_hand() {
+    let o = Object::builtin("cube").unwrap();
+    let p = GraspProblem::new(human_hand(), o.clone(), GraspSettings::for_object(&o)).unwrap();
+    assert_eq!(p.initial_guesses(), vec![human_hand().zero_pose().dofs]);
+    // The paper's PSO starts at random (Step 1), and so does the searched wrist.
+    assert!(problem("cube", ContactMode::Paper, &["stability"])
+        .initial_guesses()
+        .is_empty());
+    let free = GraspSettings {
+        wrist: graspswarm::grasp::WristMode::Free,
+        ..GraspSettings::for_object(&o)
+    };
+    let pf = GraspProblem::new(human_hand(), o, free).unwrap();
+    assert!(pf.initial_guesses().is_empty());
+    // Seeds of the cube whose random swarms found no feasible grasp in 50 iterations find
+    // several from that start.
+    let driver = Driver {
+        threads: 2,
+        ..Driver::new(Termination::iterations(50))
+    };
+    for seed in [6, 8, 15] {
+        let (_, r) = driver.run(&Smpso::default(), &p, seed, &mut []);
+        let feasible = r.archive.iter().filter(|s| s.is_feasible()).count();
+        assert!(feasible >= 5, "seed {seed}: {feasible} feasible");
+    }
+}

@@ -45,8 +45,8 @@ pub struct PlanArgs {
     #[arg(long, default_value = "fixed", value_parser = ["fixed", "free"])]
     wrist: String,
     /// Approach direction for the fixed wrist, `x,y,z` (hand toward object), or `auto`: from
-    /// above at 45 degrees (`0,1,-1`) for the built-in shapes, straight down (`0,0,-1`) for
-    /// meshes.
+    /// above at 45 degrees (`0,1,-1`) for the sphere, the cube and the cylinder, straight down
+    /// (`0,0,-1`) for the barrel and meshes.
     #[arg(long, default_value = "auto", allow_hyphen_values = true)]
     approach: String,
     /// Contact mode: close (fingers close to first touch) or paper (fingertips as placed).

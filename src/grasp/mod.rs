@@ -14,7 +14,12 @@
 //! angles; a fingertip within the contact tolerance of the surface touches; a finger that
 //! penetrates makes the particle infeasible and is regenerated (Step 1 of the paper).
 //! [`ContactMode::Close`] (default): the particle is a pre-shape and every finger closes until
-//! first touch ([`crate::contact::Closer`]).
+//! first touch ([`crate::contact::Closer`]). With the fixed wrist, the swarm's first particle
+//! starts at the open hand, whose closing the wrist's placement was chosen for
+//! ([`Problem::initial_guesses`]). Over seeds 1-48 of `plan`'s defaults this start takes the
+//! cube from 33 runs with feasible grasps (19 fronts of fewer than 10 grasps) to 47 (7), the
+//! barrel from 47 (4) to 48 (1), and leaves the sphere at 48 (4); the mean front grows from
+//! 13 to 16 grasps (cube), 22 to 24 (barrel), 21 to 21 (sphere).
 //!
 //! **Objectives** (minimised): any quality metric; a higher-is-better metric is negated.
 //! **Constraints:** at least `min_contacts` fingertip contacts, no penetration, no contact but
@@ -61,8 +66,9 @@ pub const DEFAULT_APPROACH: [Real; 3] = [0.0, 1.0, -1.0];
 /// stored in its resting pose, z up (the YCB and robosuite meshes are), where a top-down grasp
 /// is the usual one; from 45 degrees the hand meets a long object lying flat (a banana, a
 /// marker, a loaf) along its long side and closes on nothing it can hold. The barrel (standing
-/// on an end) is held from above too: over seeds 1-48 of `plan`'s defaults, 47 runs give
-/// feasible grasps (fronts of 22 on average) where 45 degrees gave 34 (fronts of 12); for the
+/// on an end) is held from above too: over seeds 1-48 of `plan`'s defaults (before the swarm
+/// started from the open hand), 47 runs give feasible grasps (fronts of 22 on average) where
+/// 45 degrees gave 34 (fronts of 12); for the
 /// sphere, the cube and the cylinder 45 degrees does as well or better (straight down the cube
 /// gives feasible grasps for 2 seeds of 16, the cylinder fronts of 16 against 26).
 pub const TOP_APPROACH: [Real; 3] = [0.0, 0.0, -1.0];
@@ -495,6 +501,15 @@ impl Problem for GraspProblem {
                 palm_touch: Vec::new(),
                 changed: vec![false; self.hand.fingers().len()],
             },
+        }
+    }
+    /// `close` mode with the fixed wrist: the open hand, the pre-shape whose closing the
+    /// wrist's placement was chosen for (a grasp that touches with many fingertips). No
+    /// guesses otherwise: the paper's PSO starts from random positions (Step 1).
+    fn initial_guesses(&self) -> Vec<Vec<Real>> {
+        match (self.settings.contacts, self.settings.wrist) {
+            (ContactMode::Close, WristMode::Fixed { .. }) => vec![self.hand.zero_pose().dofs],
+            _ => Vec::new(),
         }
     }
     fn evaluate(&self, x: &[Real], f: &mut [Real], ws: &mut Workspace) -> Real {

@@ -53,6 +53,12 @@ pub trait Problem: Sync {
     ) -> bool {
         false
     }
+    /// Decision vectors known to be good places to start (a planner's pre-shapes): a swarm
+    /// starts its first particles there ([`crate::mopso::Swarm::random`]). The default has
+    /// none.
+    fn initial_guesses(&self) -> Vec<Vec<Real>> {
+        Vec::new()
+    }
     /// [`Problem::evaluate`], also returning a note about `x` for
     /// [`Problem::regenerate_noted`] (opaque to the engine; 0 means none), so that what the
     /// evaluation found need not be computed again. The default notes nothing.

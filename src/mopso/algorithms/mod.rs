@@ -85,7 +85,11 @@ pub struct Swarm {
 }
 
 impl Swarm {
-    /// Uniform random positions within the bounds, zero velocities, not yet evaluated.
+    /// Uniform random positions within the bounds, zero velocities, not yet evaluated; the
+    /// first particles then move to the problem's [`Problem::initial_guesses`] (clamped into
+    /// the bounds; a guess of the wrong length is ignored, a coordinate that is not finite
+    /// keeps its random value). Every particle's random position is drawn first, so the
+    /// others are where they would be without guesses.
     pub fn random<P: Problem>(problem: &P, size: usize, rng: &mut SwarmRng) -> Swarm {
         let (n, m) = (problem.num_variables(), problem.num_objectives());
         let mut x = vec![0.0; size * n];
@@ -93,6 +97,16 @@ impl Swarm {
             for (j, xj) in row.iter_mut().enumerate() {
                 let (l, u) = problem.bounds(j);
                 *xj = l + (u - l) * rng.random::<Real>();
+            }
+        }
+        let guesses = problem.initial_guesses();
+        let fitting = guesses.iter().filter(|g| g.len() == n);
+        for (row, guess) in x.chunks_mut(n).zip(fitting) {
+            for (j, (xj, g)) in row.iter_mut().zip(guess).enumerate() {
+                if g.is_finite() {
+                    let (l, u) = problem.bounds(j);
+                    *xj = g.clamp(l, u);
+                }
             }
         }
         Swarm {
