@@ -427,3 +427,73 @@ fn close_mode_with_the_fixed_wrist_starts_from_the_open_hand() {
         assert!(feasible >= 5, "seed {seed}: {feasible} feasible");
     }
 }
+
+/// A grasp with a touching link is infeasible whatever its metrics: its mngf is not solved
+/// (undefined, graded by the hull distance as a grasp that cannot resist the tasks), while a
+/// clean grasp's is, and the full evaluation (`grasp`) still reports every metric.
+#[test]
+fn expensive_metrics_are_not_solved_for_grasps_with_touching_links() {
+    use graspswarm::grasp::{LINK_CONTACT, UNDEFINED};
+    use rand::{RngExt, SeedableRng};
+    let p = problem("sphere", ContactMode::Close, &["stability", "mngf"]);
+    let mut ws = p.new_workspace();
+    let mut rng = graspswarm::mopso::SwarmRng::seed_from_u64(2);
+    let (mut unclean, mut clean) = (0, 0);
+    // Pre-shapes around the open hand, which touches with every fingertip.
+    let open = p.initial_guesses().remove(0);
+    for _ in 0..400 {
+        let x: Vec<f64> = (0..p.num_variables())
+            .map(|j| {
+                let (l, u) = p.bounds(j);
+                (open[j] + 0.6 * (u - l) * (rng.random::<f64>() - 0.5)).clamp(l, u)
+            })
+            .collect();
+        let g = p.grasp(&x, &mut ws);
+        let frames = p
+            .hand()
+            .forward(&graspswarm::hand::HandPose {
+                dofs: g.dofs.clone(),
+                wrist: g.wrist,
+            })
+            .unwrap();
+        let opts = graspswarm::contact::ContactOptions {
+            tolerance: p.settings().tolerance,
+            ..Default::default()
+        };
+        let rep = graspswarm::contact::detect_contacts(p.hand(), &frames, p.object(), &opts);
+        if g.contacts.len() < 3 || !rep.penetrations.is_empty() {
+            continue;
+        }
+        let Some(stability) = g.metrics[0].value else {
+            continue;
+        };
+        assert_eq!(g.objectives[0].to_bits(), stability.to_bits());
+        if rep.link_contacts.is_empty() {
+            // Solved: the objective is the metric, when it has a value.
+            if let Some(v) = g.metrics[1].value {
+                assert_eq!(g.objectives[1].to_bits(), v.to_bits());
+                clean += 1;
+            }
+            continue;
+        }
+        unclean += 1;
+        assert_eq!(g.objectives[1].to_bits(), UNDEFINED.to_bits());
+        let d = graspswarm::quality::hull_distance::task_cone_distance(
+            &g.contacts,
+            p.context(),
+            &mut Vec::new(),
+        );
+        let expected = LINK_CONTACT * rep.link_contacts.len() as f64 + 1e-4 + 1e-4 * d;
+        assert!(
+            (g.violation - expected).abs() <= 1e-15,
+            "{} vs {expected}",
+            g.violation
+        );
+        // The full evaluation reports the metric anyway.
+        assert!(g.metrics[1].status != graspswarm::quality::Status::NotApplicable);
+    }
+    assert!(
+        unclean >= 20 && clean >= 5,
+        "{unclean} unclean, {clean} clean"
+    );
+}

@@ -62,6 +62,9 @@ impl QualityMetric for ForceClosure {
     fn direction(&self) -> Direction {
         Direction::Higher
     }
+    fn expensive(&self) -> bool {
+        true
+    }
     fn evaluate(&self, contacts: &[Contact], ctx: &GraspContext) -> MetricValue {
         match is_force_closure(contacts, ctx) {
             Some(true) => MetricValue::ok(1.0),

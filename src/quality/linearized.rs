@@ -73,6 +73,9 @@ impl QualityMetric for EpsilonLinearized {
     fn direction(&self) -> Direction {
         Direction::Higher
     }
+    fn expensive(&self) -> bool {
+        true
+    }
     fn evaluate(&self, contacts: &[Contact], ctx: &GraspContext) -> MetricValue {
         if contacts.is_empty() {
             return MetricValue::none(Status::NotApplicable);

@@ -194,6 +194,9 @@ impl QualityMetric for Mngf {
     fn direction(&self) -> Direction {
         Direction::Lower
     }
+    fn expensive(&self) -> bool {
+        true
+    }
     fn evaluate(&self, contacts: &[Contact], ctx: &GraspContext) -> MetricValue {
         // A wrench whose force no friction cone can help with is infeasible: skip the solves.
         if !contacts.is_empty() && ctx.tasks.iter().any(|w| force_separable(contacts, w)) {

@@ -263,6 +263,13 @@ pub trait QualityMetric: Send + Sync {
     fn direction(&self) -> Direction;
     /// Evaluate on contacts.
     fn evaluate(&self, contacts: &[Contact], ctx: &GraspContext) -> MetricValue;
+    /// Whether an evaluation solves an optimisation problem (a Clarabel SOCP, a search over
+    /// wrench directions, a convex hull): tens of microseconds or more, where the others take
+    /// well under one. A planner skips these for grasps already infeasible for other reasons
+    /// ([`crate::grasp`]). The default is false.
+    fn expensive(&self) -> bool {
+        false
+    }
 }
 
 /// Names of every metric built without optional features.
