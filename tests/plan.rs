@@ -20,6 +20,23 @@ fn problem(object: &str, mode: ContactMode, objectives: &[&str]) -> GraspProblem
     GraspProblem::new(human_hand(), Object::builtin(object).unwrap(), settings).unwrap()
 }
 
+/// Contact detection of a grasp's configuration from scratch, at the problem's tolerance.
+fn detect_again(
+    p: &GraspProblem,
+    g: &graspswarm::grasp::Grasp,
+) -> graspswarm::contact::ContactReport {
+    let pose = graspswarm::hand::HandPose {
+        dofs: g.dofs.clone(),
+        wrist: g.wrist,
+    };
+    let frames = p.hand().forward(&pose).unwrap();
+    let opts = graspswarm::contact::ContactOptions {
+        tolerance: p.settings().tolerance,
+        ..Default::default()
+    };
+    graspswarm::contact::detect_contacts(p.hand(), &frames, p.object(), &opts)
+}
+
 #[test]
 fn planned_grasps_are_real() {
     let p = problem("sphere", ContactMode::Close, &["stability", "mngf"]);
@@ -46,19 +63,7 @@ fn planned_grasps_are_real() {
             assert!(p.object().signed_distance(&c.point).abs() < 1e-9);
         }
         // No link penetrates the object: recompute from the configuration.
-        let frames = p
-            .hand()
-            .forward(&graspswarm::hand::HandPose {
-                dofs: g.dofs.clone(),
-                wrist: g.wrist,
-            })
-            .unwrap();
-        let rep = graspswarm::contact::detect_contacts(
-            p.hand(),
-            &frames,
-            p.object(),
-            &Default::default(),
-        );
+        let rep = detect_again(&p, &g);
         assert!(
             rep.penetrations.is_empty() && rep.link_contacts.is_empty(),
             "{rep:?}"
@@ -449,18 +454,7 @@ fn expensive_metrics_are_not_solved_for_grasps_with_touching_links() {
             })
             .collect();
         let g = p.grasp(&x, &mut ws);
-        let frames = p
-            .hand()
-            .forward(&graspswarm::hand::HandPose {
-                dofs: g.dofs.clone(),
-                wrist: g.wrist,
-            })
-            .unwrap();
-        let opts = graspswarm::contact::ContactOptions {
-            tolerance: p.settings().tolerance,
-            ..Default::default()
-        };
-        let rep = graspswarm::contact::detect_contacts(p.hand(), &frames, p.object(), &opts);
+        let rep = detect_again(&p, &g);
         if g.contacts.len() < 3 || !rep.penetrations.is_empty() {
             continue;
         }
