@@ -183,6 +183,8 @@ pub struct GraspProblem {
     name: String,
     /// The driven variables of every finger, in order.
     finger_dofs: Vec<Vec<usize>>,
+    /// The driven variables each finger's joints follow (once each).
+    finger_drives: Vec<Vec<usize>>,
 }
 
 /// Per-thread scratch space for evaluations.
@@ -258,6 +260,14 @@ impl GraspProblem {
                     .collect()
             })
             .collect();
+        let finger_drives = (hand.fingers().iter())
+            .map(|f| {
+                let mut d: Vec<usize> = f.joints.iter().map(|j| j.drive.dof).collect();
+                d.sort_unstable();
+                d.dedup();
+                d
+            })
+            .collect();
         let mut p = GraspProblem {
             hand,
             object,
@@ -268,6 +278,7 @@ impl GraspProblem {
             ctx,
             name,
             finger_dofs,
+            finger_drives,
         };
         p.placement = p.best_placement();
         if let WristMode::Fixed { approach } = p.settings.wrist {
@@ -525,9 +536,18 @@ impl Problem for GraspProblem {
         self.evaluate_noted(x, f, ws).0
     }
     fn evaluate_noted(&self, x: &[Real], f: &mut [Real], ws: &mut Workspace) -> (Real, u64) {
-        let n = self.hand.dof_count();
-        ws.dofs.copy_from_slice(&x[..n]);
-        self.hand.clamp_dofs(&mut ws.dofs);
+        // The driven variables clamped into their limits (NaN to the lower one), as
+        // `Hand::clamp_dofs` does, noting whether any changed.
+        let mut clamped = false;
+        for ((d, v), &xi) in self.hand.dofs().iter().zip(&mut ws.dofs).zip(x) {
+            let c = if xi.is_nan() {
+                d.min
+            } else {
+                xi.clamp(d.min, d.max)
+            };
+            clamped |= c.to_bits() != xi.to_bits();
+            *v = c;
+        }
         let wrist = self.decode_wrist(x);
         let copts = self.contact_options();
         match self.settings.contacts {
@@ -543,7 +563,7 @@ impl Problem for GraspProblem {
         }
         // What `regenerate` would find for `x`: valid only when the evaluation used `x`
         // unclamped (regeneration poses the hand from `x` as it is).
-        let note = if self.settings.contacts == ContactMode::Paper && ws.dofs[..] == x[..n] {
+        let note = if self.settings.contacts == ContactMode::Paper && !clamped {
             penetration_note(&ws.report)
         } else {
             0
@@ -705,12 +725,11 @@ impl GraspProblem {
             let (pen, touch) = (&mut p.palm, &mut p.palm_touch);
             detect_palm_into(&self.hand, &ws.frames, &self.object, copts, pen, touch);
         }
-        for (c, f) in p.changed.iter_mut().zip(self.hand.fingers()) {
+        for (c, dofs) in p.changed.iter_mut().zip(&self.finger_drives) {
             *c = moved
-                || f.joints.iter().any(|j| {
-                    let d = j.drive.dof;
-                    p.dofs[d].to_bits() != ws.dofs[d].to_bits()
-                });
+                || dofs
+                    .iter()
+                    .any(|&d| p.dofs[d].to_bits() != ws.dofs[d].to_bits());
         }
         self.hand
             .forward_fingers_unchecked(&p.changed, &ws.dofs, &mut ws.frames);
