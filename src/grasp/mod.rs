@@ -183,7 +183,9 @@ pub struct GraspProblem {
     name: String,
     /// The driven variables of every finger, in order.
     finger_dofs: Vec<Vec<usize>>,
-    /// The driven variables each finger's joints follow (once each).
+    /// The driven variables each finger's joints follow (once each): a finger is posed
+    /// again when one of them changed. (The hand files couple joints within a finger only,
+    /// so these are `finger_dofs`; a hand built otherwise might not.)
     finger_drives: Vec<Vec<usize>>,
 }
 
@@ -536,18 +538,8 @@ impl Problem for GraspProblem {
         self.evaluate_noted(x, f, ws).0
     }
     fn evaluate_noted(&self, x: &[Real], f: &mut [Real], ws: &mut Workspace) -> (Real, u64) {
-        // The driven variables clamped into their limits (NaN to the lower one), as
-        // `Hand::clamp_dofs` does, noting whether any changed.
-        let mut clamped = false;
-        for ((d, v), &xi) in self.hand.dofs().iter().zip(&mut ws.dofs).zip(x) {
-            let c = if xi.is_nan() {
-                d.min
-            } else {
-                xi.clamp(d.min, d.max)
-            };
-            clamped |= c.to_bits() != xi.to_bits();
-            *v = c;
-        }
+        ws.dofs.copy_from_slice(&x[..self.hand.dof_count()]);
+        let clamped = self.hand.clamp_dofs(&mut ws.dofs);
         let wrist = self.decode_wrist(x);
         let copts = self.contact_options();
         match self.settings.contacts {

@@ -273,15 +273,29 @@ impl Hand {
         Ok(())
     }
 
-    /// Clamp driven variables into their limits in place (NaN becomes the lower limit).
-    pub fn clamp_dofs(&self, dofs: &mut [Real]) {
+    /// Clamp driven variables into their limits in place (NaN becomes the lower limit);
+    /// true when any changed.
+    ///
+    /// ```
+    /// let hand = graspswarm::hand::human::human_hand();
+    /// let mut dofs = hand.zero_pose().dofs;
+    /// assert!(!hand.clamp_dofs(&mut dofs));
+    /// dofs[1] = f64::NAN;
+    /// assert!(hand.clamp_dofs(&mut dofs));
+    /// assert_eq!(dofs[1], hand.dofs()[1].min);
+    /// ```
+    pub fn clamp_dofs(&self, dofs: &mut [Real]) -> bool {
+        let mut changed = false;
         for (d, v) in self.dofs.iter().zip(dofs.iter_mut()) {
-            *v = if v.is_nan() {
+            let c = if v.is_nan() {
                 d.min
             } else {
                 v.clamp(d.min, d.max)
             };
+            changed |= c.to_bits() != v.to_bits();
+            *v = c;
         }
+        changed
     }
 
     /// Build and validate a hand from its parts. Driven-variable ranges are derived from
