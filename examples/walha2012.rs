@@ -16,9 +16,11 @@
 use graspswarm::grasp::{ContactMode, GraspProblem, GraspSettings};
 use graspswarm::hand::human::human_hand;
 use graspswarm::mopso::indicators::hypervolume;
-use graspswarm::mopso::{pareto, Dominance, Driver, Problem, Pso, Smpso, SwarmRng, Termination};
+use graspswarm::mopso::{
+    pareto, Dominance, Driver, Problem, Pso, Smpso, Swarm, SwarmRng, Termination,
+};
 use graspswarm::object::Object;
-use rand::{RngExt, SeedableRng};
+use rand::SeedableRng;
 use std::fmt::Write;
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -156,24 +158,13 @@ fn main() {
         } else {
             0.0
         };
-        // Random search with the same evaluations, from the swarm's starting guesses (the
-        // open hand) on.
+        // Random search with the same evaluations: a swarm's uniform start, the problem's
+        // starting guesses (the open hand) first, as large as smpso's evaluations.
         let mut rng = SwarmRng::seed_from_u64(1);
         let mut nd: Vec<Vec<f64>> = Vec::new();
-        let n = p.num_variables();
-        let mut x = vec![0.0; n];
-        let guesses = p.initial_guesses();
-        for k in 0..r.progress.evaluations {
-            match guesses.get(k) {
-                Some(g) => x.copy_from_slice(g),
-                None => {
-                    for (j, xj) in x.iter_mut().enumerate() {
-                        let (l, u) = p.bounds(j);
-                        *xj = l + (u - l) * rng.random::<f64>();
-                    }
-                }
-            }
-            let cv = p.evaluate(&x, &mut f, &mut ws);
+        let samples = Swarm::random(&p, r.progress.evaluations, &mut rng);
+        for x in samples.x.chunks(samples.n) {
+            let cv = p.evaluate(x, &mut f, &mut ws);
             if cv > 0.0
                 || nd
                     .iter()
