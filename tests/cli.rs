@@ -436,15 +436,12 @@ fn plan_without_a_feasible_grasp_says_why() {
         out.contains("the fixed wrist (--wrist fixed) from some --approach"),
         "{out}"
     );
-    // Three particles of the searched wrist: fingertips on too few sides to hold the cube's
-    // weight in every direction, and a link in the way.
+    // Three particles of the searched wrist, one at the open hand placed at the default
+    // approach: fingertips on too few sides to hold the cube's weight in every direction.
+    // (A touching link is named by the unit test of the reasons.)
     let out = plan(&["--particles", "3", "--seed", "5", "--wrist", "free"]);
     assert!(
         out.contains("mngf infeasible: some task wrench cannot be resisted"),
-        "{out}"
-    );
-    assert!(
-        out.contains("a link other than a fingertip touches or penetrates"),
         "{out}"
     );
     // A run with feasible grasps says nothing of the kind.

@@ -410,16 +410,10 @@ fn close_mode_with_the_fixed_wrist_starts_from_the_open_hand() {
     let o = Object::builtin("cube").unwrap();
     let p = GraspProblem::new(human_hand(), o.clone(), GraspSettings::for_object(&o)).unwrap();
     assert_eq!(p.initial_guesses(), vec![human_hand().zero_pose().dofs]);
-    // The paper's PSO starts at random (Step 1), and so does the searched wrist.
+    // The paper's PSO starts at random (Step 1).
     assert!(problem("cube", ContactMode::Paper, &["stability"])
         .initial_guesses()
         .is_empty());
-    let free = GraspSettings {
-        wrist: graspswarm::grasp::WristMode::Free,
-        ..GraspSettings::for_object(&o)
-    };
-    let pf = GraspProblem::new(human_hand(), o, free).unwrap();
-    assert!(pf.initial_guesses().is_empty());
     // Seeds of the cube whose random swarms found no feasible grasp in 50 iterations find
     // several from that start.
     let driver = Driver {
@@ -430,6 +424,54 @@ fn close_mode_with_the_fixed_wrist_starts_from_the_open_hand() {
         let (_, r) = driver.run(&Smpso::default(), &p, seed, &mut []);
         let feasible = r.archive.iter().filter(|s| s.is_feasible()).count();
         assert!(feasible >= 5, "seed {seed}: {feasible} feasible");
+    }
+}
+
+/// The searched wrist starts one particle at the open hand placed at the object's default
+/// approach, at the stand-off the placement search finds for the free wrist's reach: the
+/// guess decodes to that pose, and its closing touches with several fingertips and nothing
+/// else. Seeds of the cube that found no feasible grasp from a random start find many.
+#[test]
+fn close_mode_with_the_free_wrist_starts_from_the_placed_open_hand() {
+    use graspswarm::grasp::{default_approach, WristMode};
+    let o = Object::builtin("cube").unwrap();
+    let free = GraspSettings {
+        wrist: WristMode::Free,
+        ..GraspSettings::for_object(&o)
+    };
+    let pf = GraspProblem::new(human_hand(), o.clone(), free).unwrap();
+    let guesses = pf.initial_guesses();
+    assert_eq!(guesses.len(), 1);
+    let x = &guesses[0];
+    let n = human_hand().dof_count();
+    assert_eq!(x.len(), pf.num_variables());
+    assert_eq!(&x[..n], &human_hand().zero_pose().dofs[..]);
+    let (reach, standoff) = pf.placement();
+    assert_eq!(reach.to_bits(), pf.settings().reach.to_bits());
+    let expected = pf.wrist_pose(&default_approach(&o), 0.0, standoff);
+    let mut ws = pf.new_workspace();
+    let g = pf.grasp(x, &mut ws);
+    let d = (g.wrist.translation.vector - expected.translation.vector).norm();
+    assert!(d < 1e-12, "the guess sits {d} m from the placement's pose");
+    assert!(g.wrist.rotation.angle_to(&expected.rotation) < 1e-12);
+    assert!(g.contacts.len() >= 3, "{} contacts", g.contacts.len());
+    assert!(detect_again(&pf, &g).is_clean());
+    // Paper mode starts at random whatever the wrist.
+    let paper_free = GraspSettings {
+        wrist: WristMode::Free,
+        contacts: ContactMode::Paper,
+        ..GraspSettings::for_object(&o)
+    };
+    let pp = GraspProblem::new(human_hand(), o, paper_free).unwrap();
+    assert!(pp.initial_guesses().is_empty());
+    let driver = Driver {
+        threads: 2,
+        ..Driver::new(Termination::iterations(50))
+    };
+    for seed in [7, 9, 11] {
+        let (_, r) = driver.run(&Smpso::default(), &pf, seed, &mut []);
+        let feasible = r.archive.iter().filter(|s| s.is_feasible()).count();
+        assert!(feasible >= 10, "seed {seed}: {feasible} feasible");
     }
 }
 

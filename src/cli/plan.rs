@@ -553,3 +553,40 @@ fn infeasible_reason(g: &GraspRecord, objectives: &[String], min_contacts: usize
     }
     why.join("; ")
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use graspswarm::mopso::Problem;
+    use rand::{RngExt, SeedableRng};
+
+    /// A grasp with enough fingertips whose link touches is said to fail by the link (the
+    /// CLI tests cover too few fingertips and unresisted tasks, which whole runs end with).
+    #[test]
+    fn the_reasons_name_a_touching_link() {
+        let o = graspswarm::object::Object::builtin("sphere").unwrap();
+        let hand = graspswarm::hand::human::human_hand();
+        let p = GraspProblem::new(hand, o.clone(), GraspSettings::for_object(&o)).unwrap();
+        let objectives = p.settings().objectives.clone();
+        let mut ws = p.new_workspace();
+        let mut rng = graspswarm::mopso::SwarmRng::seed_from_u64(2);
+        let open = p.initial_guesses().remove(0);
+        let mut linked = 0;
+        for _ in 0..300 {
+            let x: Vec<f64> = (0..p.num_variables())
+                .map(|j| {
+                    let (l, u) = p.bounds(j);
+                    (open[j] + 0.6 * (u - l) * (rng.random::<f64>() - 0.5)).clamp(l, u)
+                })
+                .collect();
+            let g = p.grasp(&x, &mut ws);
+            let why = infeasible_reason(&GraspRecord::brief(&p, &g, 0), &objectives, 3);
+            let link = why.contains("a link other than a fingertip touches or penetrates");
+            if g.contacts.len() >= 3 && g.violation >= graspswarm::grasp::LINK_CONTACT {
+                assert!(link, "{why}");
+                linked += 1;
+            }
+        }
+        assert!(linked >= 10, "{linked} with a link");
+    }
+}
