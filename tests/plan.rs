@@ -416,14 +416,20 @@ fn close_mode_with_the_fixed_wrist_starts_from_the_open_hand() {
         .is_empty());
     // Seeds of the cube whose random swarms found no feasible grasp in 50 iterations find
     // several from that start.
+    assert_feasible_fronts(&p, &[6, 8, 15], 5);
+}
+
+/// `plan`'s defaults (smpso, 50 iterations) give at least `least` feasible grasps for every
+/// seed.
+fn assert_feasible_fronts(p: &GraspProblem, seeds: &[u64], least: usize) {
     let driver = Driver {
         threads: 2,
         ..Driver::new(Termination::iterations(50))
     };
-    for seed in [6, 8, 15] {
-        let (_, r) = driver.run(&Smpso::default(), &p, seed, &mut []);
+    for &seed in seeds {
+        let (_, r) = driver.run(&Smpso::default(), p, seed, &mut []);
         let feasible = r.archive.iter().filter(|s| s.is_feasible()).count();
-        assert!(feasible >= 5, "seed {seed}: {feasible} feasible");
+        assert!(feasible >= least, "seed {seed}: {feasible} feasible");
     }
 }
 
@@ -464,15 +470,7 @@ fn close_mode_with_the_free_wrist_starts_from_the_placed_open_hand() {
     };
     let pp = GraspProblem::new(human_hand(), o, paper_free).unwrap();
     assert!(pp.initial_guesses().is_empty());
-    let driver = Driver {
-        threads: 2,
-        ..Driver::new(Termination::iterations(50))
-    };
-    for seed in [7, 9, 11] {
-        let (_, r) = driver.run(&Smpso::default(), &pf, seed, &mut []);
-        let feasible = r.archive.iter().filter(|s| s.is_feasible()).count();
-        assert!(feasible >= 10, "seed {seed}: {feasible} feasible");
-    }
+    assert_feasible_fronts(&pf, &[7, 9, 11], 10);
 }
 
 /// A grasp with a touching link is infeasible whatever its metrics: its mngf is not solved
@@ -481,7 +479,7 @@ fn close_mode_with_the_free_wrist_starts_from_the_placed_open_hand() {
 #[test]
 fn expensive_metrics_are_not_solved_for_grasps_with_touching_links() {
     use graspswarm::grasp::{LINK_CONTACT, UNDEFINED};
-    use rand::{RngExt, SeedableRng};
+    use rand::SeedableRng;
     let p = problem("sphere", ContactMode::Close, &["stability", "mngf"]);
     let mut ws = p.new_workspace();
     let mut rng = graspswarm::mopso::SwarmRng::seed_from_u64(2);
@@ -489,12 +487,7 @@ fn expensive_metrics_are_not_solved_for_grasps_with_touching_links() {
     // Pre-shapes around the open hand, which touches with every fingertip.
     let open = p.initial_guesses().remove(0);
     for _ in 0..400 {
-        let x: Vec<f64> = (0..p.num_variables())
-            .map(|j| {
-                let (l, u) = p.bounds(j);
-                (open[j] + 0.6 * (u - l) * (rng.random::<f64>() - 0.5)).clamp(l, u)
-            })
-            .collect();
+        let x = graspswarm::mopso::sample_around(&p, &open, 0.6, &mut rng);
         let g = p.grasp(&x, &mut ws);
         let rep = detect_again(&p, &g);
         if g.contacts.len() < 3 || !rep.penetrations.is_empty() {

@@ -558,7 +558,7 @@ fn infeasible_reason(g: &GraspRecord, objectives: &[String], min_contacts: usize
 mod tests {
     use super::*;
     use graspswarm::mopso::Problem;
-    use rand::{RngExt, SeedableRng};
+    use rand::SeedableRng;
 
     /// A grasp with enough fingertips whose link touches is said to fail by the link (the
     /// CLI tests cover too few fingertips and unresisted tasks, which whole runs end with).
@@ -573,12 +573,7 @@ mod tests {
         let open = p.initial_guesses().remove(0);
         let mut linked = 0;
         for _ in 0..300 {
-            let x: Vec<f64> = (0..p.num_variables())
-                .map(|j| {
-                    let (l, u) = p.bounds(j);
-                    (open[j] + 0.6 * (u - l) * (rng.random::<f64>() - 0.5)).clamp(l, u)
-                })
-                .collect();
+            let x = graspswarm::mopso::sample_around(&p, &open, 0.6, &mut rng);
             let g = p.grasp(&x, &mut ws);
             let why = infeasible_reason(&GraspRecord::brief(&p, &g, 0), &objectives, 3);
             let link = why.contains("a link other than a fingertip touches or penetrates");

@@ -33,7 +33,9 @@ pub use algorithms::{
 pub use archive::{crowding_distance, CrowdingArchive, EpsilonArchive, GridArchive};
 pub use driver::{Driver, HistoryEntry, Observer, RunResult, Termination};
 pub use named::{run_named, ALGORITHMS};
-pub use problem::{evaluate_batch, evaluate_batch_noted, evaluate_batch_regenerating, Problem};
+pub use problem::{
+    evaluate_batch, evaluate_batch_noted, evaluate_batch_regenerating, sample_around, Problem,
+};
 pub use solution::{dominance, pareto, Dominance, Solution};
 
 /// The engine's named, seedable and serialisable random generator (xoshiro256++).

@@ -81,6 +81,44 @@ pub trait Problem: Sync {
     }
 }
 
+/// A decision vector drawn around `x`: each variable uniformly within `spread` times its range
+/// centred on `x`'s value (`x_j + spread (u_j - l_j) (r - 1/2)`, `r ~ U(0, 1)`), clamped into
+/// the bounds. Local samples around a good point (a planner's pre-shape).
+///
+/// ```
+/// use graspswarm::mopso::{sample_around, Problem, SwarmRng};
+/// use rand::SeedableRng;
+/// # struct Square;
+/// # impl Problem for Square {
+/// #     type Workspace = ();
+/// #     fn name(&self) -> &str { "square" }
+/// #     fn num_variables(&self) -> usize { 2 }
+/// #     fn num_objectives(&self) -> usize { 1 }
+/// #     fn bounds(&self, _i: usize) -> (f64, f64) { (0.0, 1.0) }
+/// #     fn new_workspace(&self) {}
+/// #     fn evaluate(&self, x: &[f64], f: &mut [f64], _ws: &mut ()) -> f64 { f[0] = x[0]; 0.0 }
+/// # }
+/// let mut rng = SwarmRng::seed_from_u64(1);
+/// for _ in 0..100 {
+///     let y = sample_around(&Square, &[0.95, 0.5], 0.2, &mut rng);
+///     assert!(y[0] >= 0.85 && y[0] <= 1.0 && (y[1] - 0.5).abs() <= 0.1);
+/// }
+/// ```
+pub fn sample_around<P: Problem>(
+    problem: &P,
+    x: &[Real],
+    spread: Real,
+    rng: &mut super::SwarmRng,
+) -> Vec<Real> {
+    use rand::RngExt;
+    (0..problem.num_variables())
+        .map(|j| {
+            let (l, u) = problem.bounds(j);
+            (x[j] + spread * (u - l) * (rng.random::<Real>() - 0.5)).clamp(l, u)
+        })
+        .collect()
+}
+
 /// Evaluate a batch of decision vectors (row-major, `n` per row) into objectives (`m` per
 /// row) and violations, on the current rayon pool. Rows are independent, so the result does
 /// not depend on the number of threads.
