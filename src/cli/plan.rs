@@ -41,7 +41,8 @@ pub struct PlanArgs {
     /// Iterations.
     #[arg(long, default_value_t = 50)]
     iterations: usize,
-    /// Wrist: fixed (approach along --approach) or free (searched).
+    /// Wrist: fixed (approach along --approach) or free (approach, roll and stand-off
+    /// searched, from random poses and the open hand at the `auto` approach).
     #[arg(long, default_value = "fixed", value_parser = ["fixed", "free"])]
     wrist: String,
     /// Approach direction for the fixed wrist, `x,y,z` (hand toward object), or `auto`: from
