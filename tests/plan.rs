@@ -435,8 +435,8 @@ fn assert_feasible_fronts(p: &GraspProblem, seeds: &[u64], least: usize) {
 
 /// The searched wrist starts one particle at the open hand placed at the object's default
 /// approach, at the stand-off the placement search finds for the free wrist's reach: the
-/// guess decodes to that pose, and its closing touches with several fingertips and nothing
-/// else. Seeds of the cube that found no feasible grasp from a random start find many.
+/// guess decodes to that pose (or to the one placed from a given start), and its closing
+/// touches with several fingertips and nothing else. Seeds of the cube that found no feasible grasp from a random start find many.
 #[test]
 fn close_mode_with_the_free_wrist_starts_from_the_placed_open_hand() {
     use graspswarm::grasp::{default_approach, WristMode};
@@ -462,6 +462,25 @@ fn close_mode_with_the_free_wrist_starts_from_the_placed_open_hand() {
     assert!(g.wrist.rotation.angle_to(&expected.rotation) < 1e-12);
     assert!(g.contacts.len() >= 3, "{} contacts", g.contacts.len());
     assert!(detect_again(&pf, &g).is_clean());
+    // A given start: the guess is placed from it (the fixed wrist ignores it).
+    let down = graspswarm::math::UnitVec3::new_normalize(-graspswarm::math::Vec3::z());
+    let from_top = GraspSettings {
+        wrist: WristMode::Free,
+        free_start: Some(down),
+        ..GraspSettings::for_object(&o)
+    };
+    let pt = GraspProblem::new(human_hand(), o.clone(), from_top).unwrap();
+    let g = pt.grasp(&pt.initial_guesses()[0], &mut ws);
+    let expected = pt.wrist_pose(&down, 0.0, pt.placement().1);
+    assert!((g.wrist.translation.vector - expected.translation.vector).norm() < 1e-12);
+    assert!(g.wrist.rotation.angle_to(&expected.rotation) < 1e-12);
+    let fixed = GraspSettings {
+        free_start: Some(down),
+        ..GraspSettings::for_object(&o)
+    };
+    let pfix = GraspProblem::new(human_hand(), o.clone(), fixed).unwrap();
+    let plain = GraspProblem::new(human_hand(), o.clone(), GraspSettings::for_object(&o)).unwrap();
+    assert_eq!(pfix.placement(), plain.placement());
     // Paper mode starts at random whatever the wrist.
     let paper_free = GraspSettings {
         wrist: WristMode::Free,

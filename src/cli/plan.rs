@@ -42,12 +42,12 @@ pub struct PlanArgs {
     #[arg(long, default_value_t = 50)]
     iterations: usize,
     /// Wrist: fixed (approach along --approach) or free (approach, roll and stand-off
-    /// searched, from random poses and the open hand at the `auto` approach).
+    /// searched, from random poses and the open hand at --approach).
     #[arg(long, default_value = "fixed", value_parser = ["fixed", "free"])]
     wrist: String,
-    /// Approach direction for the fixed wrist, `x,y,z` (hand toward object), or `auto`: from
-    /// above at 45 degrees (`0,1,-1`) for the sphere, the cube and the cylinder, straight down
-    /// (`0,0,-1`) for the barrel and meshes.
+    /// Approach direction for the fixed wrist (for the free wrist, where its search starts),
+    /// `x,y,z` (hand toward object), or `auto`: from above at 45 degrees (`0,1,-1`) for the
+    /// sphere, the cube and the cylinder, straight down (`0,0,-1`) for the barrel and meshes.
     #[arg(long, default_value = "auto", allow_hyphen_values = true)]
     approach: String,
     /// Contact mode: close (fingers close to first touch) or paper (fingertips as placed).
@@ -336,6 +336,7 @@ pub fn run(args: PlanArgs) -> Result<()> {
         },
         objectives: objectives.clone(),
         tasks,
+        free_start: Some(approach),
         ..Default::default()
     };
     let hand_record =

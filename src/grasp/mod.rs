@@ -129,6 +129,10 @@ pub struct GraspSettings {
     pub reach: Real,
     /// Clearance between the palm and the object (m).
     pub clearance: Real,
+    /// Where the free wrist's search starts (`close` mode): the open hand placed from this
+    /// approach (world, hand toward object); `None`, the object's [`default_approach`]. The
+    /// fixed wrist ignores it.
+    pub free_start: Option<UnitVec3>,
 }
 
 impl GraspSettings {
@@ -165,6 +169,7 @@ impl Default for GraspSettings {
             tolerance: 1e-3,
             reach: 0.08,
             clearance: 0.02,
+            free_start: None,
         }
     }
 }
@@ -400,8 +405,8 @@ impl GraspProblem {
     /// the one where closing the open hand gives a force-closure grasp with the most fingertip
     /// contacts and no other touching link (else the most fingertip contacts; the first found,
     /// scanning stand-offs then reaches upward). The free wrist keeps its reach
-    /// ([`GraspSettings::reach`]) and gets the best stand-off at it for the object's default
-    /// approach, where its swarm starts.
+    /// ([`GraspSettings::reach`]) and gets the best stand-off at it for the approach its swarm
+    /// starts from.
     fn best_placement(&self) -> (Real, Real) {
         let approach = self.placement_approach();
         let fixed = matches!(self.settings.wrist, WristMode::Fixed { .. });
@@ -444,18 +449,21 @@ impl GraspProblem {
         best.1
     }
 
-    /// The approach the placement is searched for: the fixed wrist's, or the object's
-    /// default approach for the free wrist (whose swarm starts there).
+    /// The approach the placement is searched for: the fixed wrist's, or for the free wrist
+    /// the one its swarm starts from ([`GraspSettings::free_start`], by default the object's
+    /// default approach).
     fn placement_approach(&self) -> UnitVec3 {
         match self.settings.wrist {
             WristMode::Fixed { approach } => approach,
-            WristMode::Free => default_approach(&self.object),
+            WristMode::Free => {
+                (self.settings.free_start).unwrap_or_else(|| default_approach(&self.object))
+            }
         }
     }
 
     /// The placement (reach, stand-off) of the object centre in the palm frame: the fixed
-    /// wrist's; for the free wrist, the best stand-off at its reach for the object's default
-    /// approach (where its swarm starts).
+    /// wrist's; for the free wrist, the best stand-off at its reach for the approach its swarm
+    /// starts from.
     pub fn placement(&self) -> (Real, Real) {
         self.placement
     }
@@ -554,8 +562,9 @@ impl Problem for GraspProblem {
         }
     }
     /// `close` mode: the open hand, the pre-shape whose closing the placement was chosen for
-    /// (a grasp that touches with many fingertips); the searched wrist starts it at the
-    /// object's default approach with the placement's stand-off. Over seeds 1-16 of `plan`'s
+    /// (a grasp that touches with many fingertips); the searched wrist starts it at
+    /// [`GraspSettings::free_start`] (by default the object's default approach) with the
+    /// placement's stand-off. Over seeds 1-16 of `plan`'s
     /// defaults with `--wrist free` this lifts the mean hypervolume (stability 1, mngf
     /// 10 m|g|) from 2.28 to 2.51 on the sphere, 4.12 to 7.07 on the cube and 4.03 to 5.20 on
     /// the barrel, and over seeds 1-36 the cube's runs without a feasible grasp from 21 to 4.
