@@ -409,8 +409,10 @@ impl GraspProblem {
     /// starts from.
     fn best_placement(&self) -> (Real, Real) {
         let approach = self.placement_approach();
-        let fixed = matches!(self.settings.wrist, WristMode::Fixed { .. });
-        let reaches = if fixed { 0..=12 } else { 0..=0 };
+        let reaches: Vec<Real> = match self.settings.wrist {
+            WristMode::Fixed { .. } => (0..=12).map(|ri| 0.04 + 0.01 * ri as Real).collect(),
+            WristMode::Free => vec![self.settings.reach],
+        };
         let base = self.extent_toward(&(-approach.into_inner()));
         let mut ws = self.new_workspace();
         let copts = self.contact_options();
@@ -421,12 +423,7 @@ impl GraspProblem {
         );
         for si in 0..=12 {
             let standoff = base + 0.005 * si as Real;
-            for ri in reaches.clone() {
-                let reach = if fixed {
-                    0.04 + 0.01 * ri as Real
-                } else {
-                    self.settings.reach
-                };
+            for &reach in &reaches {
                 let wrist = self.wrist_pose_at(&approach, 0.0, reach, standoff);
                 ws.dofs.copy_from_slice(&open);
                 if !self.close_fingers(&wrist, &mut ws) {
