@@ -16,12 +16,30 @@ fn run(args: &[&str]) -> (i32, String, String) {
     )
 }
 
-fn temp(name: &str, bytes: &[u8]) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("graspswarm-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let p = dir.join(name);
-    std::fs::write(&p, bytes).unwrap();
-    p
+/// A test's scratch folder, removed with what it holds when the test ends.
+struct Scratch(std::path::PathBuf);
+
+impl Scratch {
+    fn new(test: &str) -> Scratch {
+        let dir =
+            std::env::temp_dir().join(format!("graspswarm-cli-{}-{test}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        Scratch(dir)
+    }
+
+    /// A file of the folder holding `bytes`.
+    fn file(&self, name: &str, bytes: &[u8]) -> std::path::PathBuf {
+        let p = self.0.join(name);
+        std::fs::write(&p, bytes).unwrap();
+        p
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
 }
 
 fn assert_one_line_error(args: &[&str], needle: &str) {
@@ -64,8 +82,9 @@ fn hand_show_human_table_and_json() {
 
 #[test]
 fn hand_file_round_trip_through_the_cli() {
+    let scratch = Scratch::new("hand_file_round_trip_through_the_cli");
     let (_, toml, _) = run(&["hand", "show", "human", "--toml"]);
-    let p = temp("human.toml", toml.as_bytes());
+    let p = scratch.file("human.toml", toml.as_bytes());
     let (code, a, _) = run(&[
         "hand",
         "show",
@@ -120,25 +139,26 @@ fn object_show_builtin_and_mesh() {
 
 #[test]
 fn bad_input_gives_one_line_errors_and_exit_code_2() {
+    let scratch = Scratch::new("bad_input_gives_one_line_errors_and_exit_code_2");
     assert_one_line_error(&["object", "show", "teapot"], "unknown object 'teapot'");
     assert_one_line_error(
         &["object", "show", "/nonexistent/x.stl"],
         "/nonexistent/x.stl",
     );
     assert_one_line_error(&["object", "show", "x.dae"], "unknown mesh extension");
-    let empty = temp("empty.stl", b"");
+    let empty = scratch.file("empty.stl", b"");
     assert_one_line_error(&["object", "show", empty.to_str().unwrap()], "empty");
     let mut stl = vec![0u8; 80];
     stl.extend_from_slice(&10u32.to_le_bytes());
     stl.extend_from_slice(&[0u8; 120]);
-    let trunc = temp("trunc.stl", &stl);
+    let trunc = scratch.file("trunc.stl", &stl);
     assert_one_line_error(&["object", "show", trunc.to_str().unwrap()], "truncated");
-    let nan = temp(
+    let nan = scratch.file(
         "nan.obj",
         b"v 0 0 0\nv 1 0 0\nv nan 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n",
     );
     assert_one_line_error(&["object", "show", nan.to_str().unwrap()], "not finite");
-    let open = temp(
+    let open = scratch.file(
         "open.obj",
         b"v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\n",
     );
@@ -146,7 +166,7 @@ fn bad_input_gives_one_line_errors_and_exit_code_2() {
         &["object", "show", open.to_str().unwrap()],
         "not watertight",
     );
-    let flat = temp("flat.obj", b"v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n");
+    let flat = scratch.file("flat.obj", b"v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n");
     assert_one_line_error(&["object", "show", flat.to_str().unwrap()], "degenerate");
     assert_one_line_error(&["object", "show", "sphere", "--mu", "-1"], "friction");
     assert_one_line_error(&["hand", "show", "robot"], "unknown hand 'robot'");
@@ -159,7 +179,7 @@ fn bad_input_gives_one_line_errors_and_exit_code_2() {
         "--wrist",
     );
     assert_one_line_error(&["hand", "show", "human", "--wrist", "0,0,0"], "6 numbers");
-    let bad = temp(
+    let bad = scratch.file(
         "bad.toml",
         b"name = \"b\"\n[[finger]]\nname = \"f\"\ntip = { point = [0.0, 0.0, 0.0], normal = [0.0, 1.0, 0.0] }\n[[finger.joint]]\nname = \"j\"\ndh = { a = 0.05 }\nmin_deg = 10.0\nmax_deg = 0.0\n",
     );
@@ -190,7 +210,8 @@ fn output_into_a_closed_pipe_is_not_a_crash() {
 
 #[test]
 fn bench_runs_and_writes_the_front() {
-    let csv = std::env::temp_dir().join(format!("graspswarm-front-{}.csv", std::process::id()));
+    let scratch = Scratch::new("bench_runs_and_writes_the_front");
+    let csv = scratch.0.join("front.csv");
     let (code, out, err) = run(&[
         "bench",
         "--problem",
@@ -250,7 +271,8 @@ fn bench_runs_and_writes_the_front() {
 
 #[test]
 fn quality_on_contacts_from_a_file() {
-    let good = temp(
+    let scratch = Scratch::new("quality_on_contacts_from_a_file");
+    let good = scratch.file(
         "contacts.json",
         br#"{ "center": [0, 0, 0], "torque_scale": 0.025, "mass": 0.1, "gravity": [0, 0, -9.81],
   "contacts": [ { "point": [0.025, 0, 0], "normal": [-1, 0, 0], "mu": 0.5, "model": "hard" },
@@ -289,7 +311,7 @@ fn quality_on_contacts_from_a_file() {
     assert_eq!(code, 0);
     assert!(out.contains("stability") && !out.contains("mngf"), "{out}");
     // A metric whose status is not ok reports a null value.
-    let two = temp("two.json", br#"{"contacts": [{"point": [0.02, 0, 0], "normal": [-1, 0, 0], "mu": 0.5}, {"point": [-0.02, 0, 0], "normal": [1, 0, 0], "mu": 0.5}]}"#);
+    let two = scratch.file("two.json", br#"{"contacts": [{"point": [0.02, 0, 0], "normal": [-1, 0, 0], "mu": 0.5}, {"point": [-0.02, 0, 0], "normal": [1, 0, 0], "mu": 0.5}]}"#);
     let (code, out, _) = run(&[
         "quality",
         "--contacts",
@@ -312,6 +334,7 @@ fn quality_on_contacts_from_a_file() {
 
 #[test]
 fn quality_rejects_bad_contact_files() {
+    let scratch = Scratch::new("quality_rejects_bad_contact_files");
     let cases: [(&str, &[u8], &str); 6] = [
         ("malformed.json", b"{ not json", "malformed.json"),
         ("zero.json", br#"{"contacts": [{"point": [0, 0, 0.01], "normal": [0, 0, 0], "mu": 0.5}]}"#, "zero normal"),
@@ -321,10 +344,10 @@ fn quality_rejects_bad_contact_files() {
         ("key.json", br#"{"contacts": [{"point": [0, 0, 0.01], "normal": [0, 0, 1], "mu": 0.5, "colour": 1}]}"#, "colour"),
     ];
     for (name, text, needle) in cases {
-        let p = temp(name, text);
+        let p = scratch.file(name, text);
         assert_one_line_error(&["quality", "--contacts", p.to_str().unwrap()], needle);
     }
-    let ok = temp(
+    let ok = scratch.file(
         "ok1.json",
         br#"{"contacts": [{"point": [0, 0, 0.01], "normal": [0, 0, 1], "mu": 0.5}]}"#,
     );
@@ -380,7 +403,8 @@ fn plan_bad_settings_give_one_line_errors() {
 #[cfg(feature = "qhull")]
 #[test]
 fn quality_linearised_epsilon_with_qhull() {
-    let f = temp(
+    let scratch = Scratch::new("quality_linearised_epsilon_with_qhull");
+    let f = scratch.file(
         "lin.json",
         br#"{"contacts": [
             {"point": [0.03, 0, 0.01], "normal": [-1, 0, 0], "mu": 0.5},
@@ -465,8 +489,9 @@ fn plan_without_a_feasible_grasp_says_why() {
 /// and 45 degrees down the other built-in shapes; an explicit direction is taken as given.
 #[test]
 fn default_approach_is_straight_down_for_meshes_and_the_barrel() {
+    let scratch = Scratch::new("default_approach_is_straight_down_for_meshes_and_the_barrel");
     let banana = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/objects/011_banana.stl");
-    let out = temp("approach.json", b"");
+    let out = scratch.file("approach.json", b"");
     let palm_z = |extra: &[&str]| {
         let o = out.to_str().unwrap();
         let mut args = vec!["plan", "--particles", "8", "--iterations", "1", "--no-db"];
