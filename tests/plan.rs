@@ -122,7 +122,7 @@ fn mesh_grid_made_inside_the_parallel_evaluation() {
     let apple = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/objects/013_apple.stl");
     let make = || {
         let settings = GraspSettings {
-            wrist: graspswarm::grasp::WristMode::Free,
+            wrist: graspswarm::grasp::WristMode::Free { start: None },
             objectives: vec!["stability".into()],
             ..Default::default()
         };
@@ -165,7 +165,7 @@ fn paper_mode_reuses_unchanged_fingers_exactly() {
     use graspswarm::grasp::WristMode;
     for (object, wrist) in [
         ("sphere", GraspSettings::default().wrist),
-        ("cube", WristMode::Free),
+        ("cube", WristMode::Free { start: None }),
     ] {
         let settings = GraspSettings {
             contacts: ContactMode::Paper,
@@ -442,7 +442,7 @@ fn close_mode_with_the_free_wrist_starts_from_the_placed_open_hand() {
     use graspswarm::grasp::{default_approach, WristMode};
     let o = Object::builtin("cube").unwrap();
     let free = GraspSettings {
-        wrist: WristMode::Free,
+        wrist: WristMode::Free { start: None },
         ..GraspSettings::for_object(&o)
     };
     let pf = GraspProblem::new(human_hand(), o.clone(), free).unwrap();
@@ -462,11 +462,10 @@ fn close_mode_with_the_free_wrist_starts_from_the_placed_open_hand() {
     assert!(g.wrist.rotation.angle_to(&expected.rotation) < 1e-12);
     assert!(g.contacts.len() >= 3, "{} contacts", g.contacts.len());
     assert!(detect_again(&pf, &g).is_clean());
-    // A given start: the guess is placed from it (the fixed wrist ignores it).
+    // A given start: the guess is placed from it.
     let down = graspswarm::math::UnitVec3::new_normalize(-graspswarm::math::Vec3::z());
     let from_top = GraspSettings {
-        wrist: WristMode::Free,
-        free_start: Some(down),
+        wrist: WristMode::Free { start: Some(down) },
         ..GraspSettings::for_object(&o)
     };
     let pt = GraspProblem::new(human_hand(), o.clone(), from_top).unwrap();
@@ -474,21 +473,19 @@ fn close_mode_with_the_free_wrist_starts_from_the_placed_open_hand() {
     let expected = pt.wrist_pose(&down, 0.0, pt.placement().1);
     assert!((g.wrist.translation.vector - expected.translation.vector).norm() < 1e-12);
     assert!(g.wrist.rotation.angle_to(&expected.rotation) < 1e-12);
-    let fixed = GraspSettings {
-        free_start: Some(down),
-        ..GraspSettings::for_object(&o)
-    };
-    let pfix = GraspProblem::new(human_hand(), o.clone(), fixed).unwrap();
-    let plain = GraspProblem::new(human_hand(), o.clone(), GraspSettings::for_object(&o)).unwrap();
-    assert_eq!(pfix.placement(), plain.placement());
     // Paper mode starts at random whatever the wrist.
     let paper_free = GraspSettings {
-        wrist: WristMode::Free,
+        wrist: WristMode::Free { start: None },
         contacts: ContactMode::Paper,
         ..GraspSettings::for_object(&o)
     };
-    let pp = GraspProblem::new(human_hand(), o, paper_free).unwrap();
+    let pp = GraspProblem::new(human_hand(), o.clone(), paper_free).unwrap();
     assert!(pp.initial_guesses().is_empty());
+    // ... so its placement is not searched: the default stand-off from the default approach.
+    let (reach, standoff) = pp.placement();
+    assert_eq!(reach.to_bits(), pp.settings().reach.to_bits());
+    let default = pp.default_standoff(&default_approach(&o));
+    assert_eq!(standoff.to_bits(), default.to_bits());
     assert_feasible_fronts(&pf, &[7, 9, 11], 10);
 }
 

@@ -325,7 +325,9 @@ pub fn run(args: PlanArgs) -> Result<()> {
     };
     let settings = GraspSettings {
         wrist: if args.wrist == "free" {
-            WristMode::Free
+            WristMode::Free {
+                start: Some(approach),
+            }
         } else {
             WristMode::Fixed { approach }
         },
@@ -336,7 +338,6 @@ pub fn run(args: PlanArgs) -> Result<()> {
         },
         objectives: objectives.clone(),
         tasks,
-        free_start: Some(approach),
         ..Default::default()
     };
     let hand_record =
@@ -462,7 +463,7 @@ pub fn run(args: PlanArgs) -> Result<()> {
             );
         }
         if let (0, Some(g)) = (feasible, records.first()) {
-            let other = if problem.settings().wrist == WristMode::Free {
+            let other = if matches!(problem.settings().wrist, WristMode::Free { .. }) {
                 "the fixed wrist (--wrist fixed) from some --approach"
             } else {
                 "other approaches (--approach) or the searched wrist (--wrist free)"

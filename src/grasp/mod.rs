@@ -8,7 +8,8 @@
 //!   closing the open hand touches with the most fingertips (a grid search when the problem is
 //!   built). No wrist variables.
 //! - [`WristMode::Free`]: four more variables, the approach direction's azimuth and elevation,
-//!   the roll about it, and the stand-off, so the planner searches the wrist too.
+//!   the roll about it, and the stand-off, so the planner searches the wrist too; in `close`
+//!   mode one particle starts at the open hand placed from the variant's `start` approach.
 //!
 //! **Contacts.** [`ContactMode::Paper`]: fingertip positions come straight from the joint
 //! angles; a fingertip within the contact tolerance of the surface touches; a finger that
@@ -62,7 +63,12 @@ pub enum WristMode {
         approach: UnitVec3,
     },
     /// Searched: azimuth, elevation, roll and stand-off are decision variables.
-    Free,
+    Free {
+        /// Where the search starts (`close` mode): one particle starts at the open hand
+        /// placed from this approach (world, hand toward object); `None`, the object's
+        /// [`default_approach`].
+        start: Option<UnitVec3>,
+    },
 }
 
 /// The default approach (world, hand toward object): from above at 45 degrees. Straight down
@@ -129,10 +135,6 @@ pub struct GraspSettings {
     pub reach: Real,
     /// Clearance between the palm and the object (m).
     pub clearance: Real,
-    /// Where the free wrist's search starts (`close` mode): the open hand placed from this
-    /// approach (world, hand toward object); `None`, the object's [`default_approach`]. The
-    /// fixed wrist ignores it.
-    pub free_start: Option<UnitVec3>,
 }
 
 impl GraspSettings {
@@ -169,7 +171,6 @@ impl Default for GraspSettings {
             tolerance: 1e-3,
             reach: 0.08,
             clearance: 0.02,
-            free_start: None,
         }
     }
 }
@@ -287,7 +288,15 @@ impl GraspProblem {
             finger_dofs,
             finger_drives,
         };
-        p.placement = p.best_placement();
+        p.placement = match (p.settings.wrist, p.settings.contacts) {
+            // Only close mode's starting guess uses the free wrist's placement: paper mode
+            // starts at random, so no closing is searched.
+            (WristMode::Free { .. }, ContactMode::Paper) => (
+                p.settings.reach,
+                p.default_standoff(&p.placement_approach()),
+            ),
+            _ => p.best_placement(),
+        };
         if let WristMode::Fixed { approach } = p.settings.wrist {
             p.fixed_wrist = p.wrist_pose_at(&approach, 0.0, p.placement.0, p.placement.1);
         }
@@ -317,7 +326,7 @@ impl GraspProblem {
     fn wrist_vars(&self) -> usize {
         match self.settings.wrist {
             WristMode::Fixed { .. } => 0,
-            WristMode::Free => 4,
+            WristMode::Free { .. } => 4,
         }
     }
 
@@ -411,7 +420,7 @@ impl GraspProblem {
         let approach = self.placement_approach();
         let reaches: Vec<Real> = match self.settings.wrist {
             WristMode::Fixed { .. } => (0..=12).map(|ri| 0.04 + 0.01 * ri as Real).collect(),
-            WristMode::Free => vec![self.settings.reach],
+            WristMode::Free { .. } => vec![self.settings.reach],
         };
         let base = self.extent_toward(&(-approach.into_inner()));
         let mut ws = self.new_workspace();
@@ -447,20 +456,18 @@ impl GraspProblem {
     }
 
     /// The approach the placement is searched for: the fixed wrist's, or for the free wrist
-    /// the one its swarm starts from ([`GraspSettings::free_start`], by default the object's
+    /// the one its swarm starts from ([`WristMode::Free`]'s `start`, by default the object's
     /// default approach).
     fn placement_approach(&self) -> UnitVec3 {
         match self.settings.wrist {
             WristMode::Fixed { approach } => approach,
-            WristMode::Free => {
-                (self.settings.free_start).unwrap_or_else(|| default_approach(&self.object))
-            }
+            WristMode::Free { start } => start.unwrap_or_else(|| default_approach(&self.object)),
         }
     }
 
     /// The placement (reach, stand-off) of the object centre in the palm frame: the fixed
     /// wrist's; for the free wrist, the best stand-off at its reach for the approach its swarm
-    /// starts from.
+    /// starts from (in `paper` mode, which starts at random, the default stand-off there).
     pub fn placement(&self) -> (Real, Real) {
         self.placement
     }
@@ -479,7 +486,7 @@ impl GraspProblem {
     fn decode_wrist(&self, x: &[Real]) -> Iso3 {
         match self.settings.wrist {
             WristMode::Fixed { .. } => self.fixed_wrist,
-            WristMode::Free => {
+            WristMode::Free { .. } => {
                 let n = self.hand.dof_count();
                 let (az, el, roll, s) = (x[n], x[n + 1], x[n + 2], x[n + 3]);
                 let a = UnitVec3::new_normalize(-Vec3::new(
@@ -560,7 +567,7 @@ impl Problem for GraspProblem {
     }
     /// `close` mode: the open hand, the pre-shape whose closing the placement was chosen for
     /// (a grasp that touches with many fingertips); the searched wrist starts it at
-    /// [`GraspSettings::free_start`] (by default the object's default approach) with the
+    /// [`WristMode::Free`]'s `start` (by default the object's default approach) with the
     /// placement's stand-off. Over seeds 1-16 of `plan`'s
     /// defaults with `--wrist free` this lifts the mean hypervolume (stability 1, mngf
     /// 10 m|g|) from 2.28 to 2.51 on the sphere, 4.12 to 7.07 on the cube and 4.03 to 5.20 on
@@ -569,7 +576,7 @@ impl Problem for GraspProblem {
     fn initial_guesses(&self) -> Vec<Vec<Real>> {
         match (self.settings.contacts, self.settings.wrist) {
             (ContactMode::Close, WristMode::Fixed { .. }) => vec![self.hand.zero_pose().dofs],
-            (ContactMode::Close, WristMode::Free) => {
+            (ContactMode::Close, WristMode::Free { .. }) => {
                 let mut x = self.hand.zero_pose().dofs;
                 x.extend(self.free_wrist_start());
                 vec![x]
