@@ -21,12 +21,12 @@
 //! contacts cannot resist the moment about the line through them, so for every pair the
 //! direction orthogonal to both cones is evaluated too: the face there holds both cone
 //! sections, a frequent minimum of the Linf norm where the stationarity equations have
-//! dependent rows. A descent that stalls far from its minimum is brought nearer by up to
-//! three rounds of two steps of the convex-concave procedure on the polar set, Newton's
-//! method and the pair directions tried after each;
-//! only where all of these fail does that procedure run to convergence
+//! dependent rows. A descent that stalls far from its minimum is brought nearer by 10 more
+//! descent steps, then by rounds of the convex-concave procedure on the polar set
 //! (`epsilon = 1 / max |u|` over `{h(u) <= 1}`, one Clarabel SOCP per step, which also proves
-//! non-force-closure when the polar set is unbounded).
+//! non-force-closure when the polar set is unbounded; 2, 2, 2, then 4 steps a round), Newton's
+//! method and the pair directions tried after each; where these never succeed, the rounds
+//! stop when one no longer lowers the value (the procedure has converged; at most 74 steps).
 //!
 //! Every value is a true boundary distance and a local minimum (the tests check the ray along
 //! the minimiser, solved as a separate SOCP by [`ray_length`], to 1e-6, and that no sampled
@@ -44,9 +44,13 @@
 //! a fifth more time). Over 40 random grasps (3-5
 //! contacts, hard and soft) no value is more than 1e-6 above a search with twice the samples
 //! and descents, 6 times the steps and 1.5 times the polishes. One evaluation of five contacts
-//! is 12.3 million instructions (15.9 million, 1.2-1.5 ms, before Newton's method skipped the
-//! structures that hold only saddles and the samples went four to a lane), 1.6-1.7 ms in a
-//! slow session (the first of a process also builds the direction set, 8 ms). GraspIt's
+//! is 11.0 million instructions (15.9 million, 1.2-1.5 ms, before Newton's method skipped the
+//! structures that hold only saddles and the samples went four to a lane; 12.5 million before
+//! the more descent steps, the fewer kink thresholds, Newton's method giving up after 6
+//! iterations and one Clarabel solver per round), 1.6-2.3 ms in a slow session (the first of
+//! a process also builds the direction set, 8 ms). On random grasps (3-6 contacts, a fifth
+//! soft), where Newton's method fails at half the descents' ends, those changes took an
+//! evaluation from 30 to 21.5 million instructions, values unchanged to 2e-9. GraspIt's
 //! linearised epsilon through Qhull (`quality::linearized`, feature `qhull`) takes 4 times as
 //! long with 8 edges per cone, and is 4% low.
 //!
@@ -410,15 +414,18 @@ fn refine(ws: &[ContactWrenches], mut u: V6, norm: Norm, steps: usize) -> (Real,
     (h, u)
 }
 
-/// Exact polish by the convex-concave procedure on the polar set
-/// `K = { u : h(u) <= 1 }`: `epsilon = 1 / max_{u in K} |u|`, and each step
-/// `u' = argmax_{u in K} u_k . u` (an SOCP, Clarabel) increases `|u|` monotonically to a local
-/// maximum; an unbounded step means the origin is not inside `W` (epsilon = 0).
+/// [`polish_steps`] run to convergence (60 steps at most): the tests' independent check of a
+/// local minimum.
+#[cfg(test)]
 fn polish(ws: &[ContactWrenches], u: V6, h: Real, norm: Norm) -> (Real, V6) {
     polish_steps(ws, u, h, norm, 60)
 }
 
-/// [`polish`] with at most `steps` SOCP solves.
+/// Exact polish by the convex-concave procedure on the polar set
+/// `K = { u : h(u) <= 1 }`: `epsilon = 1 / max_{u in K} |u|`, and each step
+/// `u' = argmax_{u in K} u_k . u` (an SOCP, Clarabel) increases `|u|` monotonically to a local
+/// maximum; an unbounded step means the origin is not inside `W` (epsilon = 0). At most
+/// `steps` SOCP solves, by one solver whose objective is updated.
 fn polish_steps(ws: &[ContactWrenches], u: V6, h: Real, norm: Norm, steps: usize) -> (Real, V6) {
     use clarabel::algebra::CscMatrix;
     use clarabel::solver::{DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
@@ -521,14 +528,25 @@ fn polish_steps(ws: &[ContactWrenches], u: V6, h: Real, norm: Norm, steps: usize
     let p = CscMatrix::zeros((nvars, nvars));
     let mut x: V6 = std::array::from_fn(|c| u[c] / h);
     let mut best = (h, u);
+    // One solver for every step: only the objective changes (`update_q`).
+    let mut q = vec![0.0; nvars];
+    let mut solver: Option<DefaultSolver<Real>> = None;
     for _ in 0..steps {
-        let mut q = vec![0.0; nvars];
         for c in 0..6 {
             q[c] = -x[c];
         }
-        let Ok(mut solver) = DefaultSolver::new(&p, &q, &a, &b, &cones, super::socp::settings())
-        else {
-            break;
+        if solver.as_mut().is_some_and(|s| s.update_q(&q).is_err()) {
+            solver = None;
+        }
+        let solver = match &mut solver {
+            Some(s) => s,
+            None => {
+                let Ok(s) = DefaultSolver::new(&p, &q, &a, &b, &cones, super::socp::settings())
+                else {
+                    break;
+                };
+                solver.insert(s)
+            }
         };
         solver.solve();
         match solver.solution.status {
@@ -640,6 +658,11 @@ const SAMPLES: usize = 4096;
 const DESCENTS: usize = 128;
 const DESCENT_STEPS: usize = 10;
 const POLISHES: usize = 16;
+/// Descent steps added where Newton's method fails at a descent's end.
+const MORE_STEPS: usize = 10;
+/// Rounds of convex-concave steps (2, 2, 2, then 4 steps each, Newton's method tried after
+/// each; at most 74 SOCPs) before a polish gives up.
+const CCP_ROUNDS: usize = 20;
 /// A descent's end this close (radians) to a polished minimum, and no lower, is taken to be in
 /// its basin and not polished.
 const SAME_BASIN: Real = 0.05;
@@ -766,25 +789,30 @@ pub(crate) fn search(ws: &[ContactWrenches], norm: Norm, p: &Search) -> (Real, V
                 .min_by(|a, b| a.0.total_cmp(&b.0))
                 .copied()
         };
-        // A descent can stall far from its minimum; rounds of two convex-concave steps (big
-        // ones, far away) bring it near enough for Newton's method or a pair direction.
+        let exact_or_pair = |u: &V6, h: Real| exact(ws, u, h, norm).or_else(|| near_pair(u, h));
+        // A descent can stall far from its minimum: more descent steps, then rounds of
+        // convex-concave steps (big ones, far away) bring it near enough for Newton's method
+        // or a pair direction; the procedure runs on until it converges only where these
+        // never succeed.
         let closer = || {
-            let (mut h2, mut u2) = (h, u);
-            for _ in 0..3 {
-                (h2, u2) = polish_steps(ws, u2, h2, norm, 2);
-                if let Some(r) = exact(ws, &u2, h2, norm).or_else(|| near_pair(&u2, h2)) {
-                    return Some(r);
+            let (h2, u2) = refine(ws, u, norm, MORE_STEPS);
+            let (mut h2, mut u2) = if h2 <= h { (h2, u2) } else { (h, u) };
+            if let Some(r) = exact_or_pair(&u2, h2) {
+                return r;
+            }
+            for round in 0..CCP_ROUNDS {
+                let before = h2;
+                (h2, u2) = polish_steps(ws, u2, h2, norm, if round < 3 { 2 } else { 4 });
+                if h2 >= before {
+                    break;
+                }
+                if let Some(r) = exact_or_pair(&u2, h2) {
+                    return r;
                 }
             }
-            None
+            (h2, u2)
         };
-        let (e, v) = match exact(ws, &u, h, norm)
-            .or_else(|| near_pair(&u, h))
-            .or_else(closer)
-        {
-            Some(r) => r,
-            None => polish(ws, u, h, norm),
-        };
+        let (e, v) = exact_or_pair(&u, h).unwrap_or_else(closer);
         minima.push((e, v));
         if e < best.0 {
             best = (e, v);
@@ -1234,6 +1262,23 @@ mod search_tests {
                     "{norm:?}: {v} below the reference {r}"
                 );
                 assert!(v - r <= 1e-6 * r.abs(), "{norm:?}: {v} vs reference {r}");
+            }
+        }
+    }
+
+    /// Every value the search returns, by whichever path (Newton's method, a pair direction,
+    /// or the convex-concave rounds that stop when a round no longer lowers the value), is a
+    /// local minimum to 1e-9: the procedure run to convergence from it does not improve it.
+    #[test]
+    fn every_result_is_a_local_minimum_of_the_convex_concave_procedure() {
+        for norm in [Norm::L1, Norm::Linf] {
+            for w in grasps().iter().take(24) {
+                let (e, u) = search(w, norm, &Search::DEFAULT);
+                if e <= 0.0 {
+                    continue;
+                }
+                let (again, _) = polish(w, u, e, norm);
+                assert!(again >= e * (1.0 - 1e-9), "{norm:?}: {again} below {e}");
             }
         }
     }
