@@ -285,6 +285,14 @@ fn commands_show_export_merge_stats() {
         .find_map(|g| Some((g.id.unwrap(), g.metric("mngf")?)))
         .unwrap();
     let show = run(&["db", "show", &s(&a), &id.to_string()]);
+    // A grasp id the file does not hold: a one-line error naming it.
+    let missing = Command::new(exe())
+        .args(["db", "show", &s(&a), "999999"])
+        .output()
+        .unwrap();
+    assert_eq!(missing.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&missing.stderr);
+    assert!(err.trim().ends_with("no grasp 999999"), "{err}");
     let json_start = show.find("\n{").unwrap();
     let contacts = d.join("contacts.json");
     std::fs::write(&contacts, &show[json_start..]).unwrap();

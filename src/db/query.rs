@@ -558,7 +558,7 @@ impl Database {
     pub fn select(&self, q: &GraspQuery) -> Result<Vec<i64>> {
         let mut sets: Vec<Vec<i64>> = Vec::new();
         if let Some(id) = q.id {
-            sets.push(vec![id]);
+            sets.push(self.ids("SELECT id FROM grasps WHERE id = ?1", &[&id], true)?);
         }
         if let Some(run) = q.run {
             sets.push(self.ids(
