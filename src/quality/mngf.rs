@@ -6,7 +6,8 @@
 //! `w`), every `f_i` in its friction cone (`|f_t| <= mu f_n`; soft fingers also
 //! `|tau_n| <= gamma f_n`) and `f_i,n <= t`. The metric over a task set is `max_w p(w)` in
 //! newtons, lower is better: the largest normal force any finger must apply to resist the
-//! worst task wrench. It is `Infeasible` where some `w` cannot be resisted.
+//! worst task wrench. It is `Infeasible` where some `w` cannot be resisted. A zero task wrench
+//! (zero gravity) needs no force: `p = 0` exactly, without a solve.
 //!
 //! Solved with Clarabel: variables `(f, t)`, a `ZeroConeT(6)` for equilibrium, a
 //! `NonnegativeConeT` for the bounds (and soft-finger torsion), a `SecondOrderConeT(3)` per
@@ -125,6 +126,11 @@ fn solve_wrenches(contacts: &[Contact], ctx: &GraspContext, stop_early: bool) ->
     let mut out = Vec::with_capacity(ctx.tasks.len());
     let mut bvec = b.b.clone();
     for (k, w) in ctx.tasks.iter().enumerate() {
+        // No wrench to resist (zero gravity): no force is needed, exactly.
+        if w.iter().all(|x| *x == 0.0) {
+            out.push(MetricValue::ok(0.0));
+            continue;
+        }
         if k > 0 {
             for r in 0..6 {
                 bvec[r] = -w[r] * scale;
@@ -228,6 +234,21 @@ impl QualityMetric for Mngf {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_zero_task_wrench_needs_no_force_exactly() {
+        // Zero gravity: every gravity6 wrench is zero, so p = 0 for any contacts (f = 0),
+        // not the solver's 1e-10.
+        let cs = crate::contact::sphere_contacts(3, 0.03, 0.2, 0.5);
+        for k in [1, 3] {
+            let mut ctx = GraspContext::new(crate::math::Vec3::zeros(), 0.03);
+            ctx.gravity = crate::math::Vec3::zeros();
+            let ctx = ctx.with_tasks(&super::super::TaskSet::Gravity6);
+            let v = Mngf.evaluate(&cs[..k], &ctx);
+            assert_eq!(v.status, Status::Ok);
+            assert_eq!(v.value, Some(0.0));
+        }
+    }
 
     #[test]
     fn the_separation_test_only_rejects_infeasible_wrenches() {
