@@ -699,6 +699,18 @@ max_deg = 90.0
             .to_string()
             .contains("twice"));
 
+        // Two fingers of one name: grasps could not say which touched.
+        let second = |name: &str| {
+            format!(
+                "{ok}[[finger]]\nname = \"{name}\"\ntip = {{ point = [0.0, 0.0, 0.0], normal = [0.0, 1.0, 0.0], radius = 0.0 }}\n[[finger.joint]]\nname = \"k1\"\ndh = {{ a = 0.05 }}\nmin_deg = 0.0\nmax_deg = 90.0\n"
+            )
+        };
+        Hand::from_toml_str(&second("g"), "g.toml").unwrap();
+        let e = Hand::from_toml_str(&second("f"), "f.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("finger name 'f' is used twice"), "{e}");
+
         // A coupling whose range cannot be met by both joints.
         let empty = one_joint("", "name = \"j2\"\naxis = [0.0, 0.0, 1.0]\nmin_deg = 200.0\nmax_deg = 210.0\ncoupling = { dof = \"j1\", ratio = 1.0 }");
         assert!(Hand::from_toml_str(&empty, "e.toml")

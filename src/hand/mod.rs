@@ -315,9 +315,14 @@ impl Hand {
         }
         let mut first = 0;
         let mut names = std::collections::HashSet::new();
+        let mut finger_names = std::collections::HashSet::new();
         for f in fingers.iter_mut() {
             if f.joints.is_empty() {
                 return Err(invalid(format!("finger '{}' has no joints", f.name)));
+            }
+            // Grasps name their fingers (tables, JSON, the database): names must tell them apart.
+            if !finger_names.insert(f.name.clone()) {
+                return Err(invalid(format!("finger name '{}' is used twice", f.name)));
             }
             f.first_joint = first;
             first += f.joints.len();
