@@ -5,6 +5,7 @@
 use super::{axis_label, color, e, range, DrawResult, Figure};
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 /// One run's (or group's) points.
 #[derive(Debug, Clone, PartialEq)]
@@ -184,6 +185,20 @@ impl FrontFigure {
                 .label(format!("{} ({} non-dominated)", s.name, s.front.len()))
                 .legend(move |(x, y)| Circle::new((x + 8, y), 4, c.filled()));
         }
+        if self.reference.is_none() && self.series.iter().all(|s| s.front.is_empty()) {
+            // Say why the panel is empty rather than leave a blank plot.
+            let style = TextStyle::from(("sans-serif", font + 4).into_font())
+                .color(&RGBColor(110, 110, 110))
+                .pos(Pos::new(HPos::Center, VPos::Center));
+            let centre = ((x0 + x1) / 2.0, (y0 + y1) / 2.0);
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    "no feasible grasp",
+                    centre,
+                    style,
+                )))
+                .map_err(e)?;
+        }
         if legend {
             chart
                 .configure_series_labels()
@@ -214,5 +229,36 @@ impl Figure for FrontFigure {
             }
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A run without a feasible grasp gets a caption saying so, not a blank panel; a run with
+    /// some gets none.
+    #[test]
+    fn an_empty_front_says_there_is_no_feasible_grasp() {
+        let dir = std::env::temp_dir().join(format!("gs-front-empty-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let svg = |front: Vec<Vec<f64>>| {
+            let fig = FrontFigure {
+                title: "t".into(),
+                labels: vec!["stability".into(), "mngf".into()],
+                series: vec![FrontSeries {
+                    name: "run 1".into(),
+                    front,
+                    dominated: vec![vec![0.5, 2.0]],
+                }],
+                reference: None,
+            };
+            let path = dir.join("f.svg");
+            super::super::render(&fig, &path, super::super::Size::default()).unwrap();
+            std::fs::read_to_string(&path).unwrap()
+        };
+        assert!(svg(Vec::new()).contains("no feasible grasp"));
+        assert!(!svg(vec![vec![0.2, 1.0]]).contains("no feasible grasp"));
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }
