@@ -267,6 +267,7 @@ fn bench_runs_and_writes_the_front() {
         "unknown algorithm 'nsga2'",
     );
     assert_one_line_error(&["bench", "--particles", "0"], "must be positive");
+    assert_one_line_error(&["bench", "--threads", "0"], "must be positive");
 }
 
 #[test]

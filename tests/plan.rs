@@ -339,6 +339,7 @@ fn plan_command_table_json_and_errors() {
         vec!["plan", "--no-db", "--object", "teapot"],
         vec!["plan", "--no-db", "--objectives", "beauty"],
         vec!["plan", "--no-db", "--particles", "0"],
+        vec!["plan", "--no-db", "--threads", "0"],
         vec!["plan", "--no-db", "--object-scale", "nan"],
         vec![
             "plan",

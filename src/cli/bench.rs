@@ -72,8 +72,13 @@ fn median(v: &mut [f64]) -> f64 {
 }
 
 pub fn run(args: BenchArgs) -> Result<()> {
-    if args.particles == 0 || args.runs == 0 || args.evaluations == 0 || args.archive == 0 {
-        bail!("--particles, --archive, --runs and --evaluations must be positive");
+    if args.particles == 0
+        || args.runs == 0
+        || args.evaluations == 0
+        || args.archive == 0
+        || args.threads == 0
+    {
+        bail!("--particles, --archive, --runs, --evaluations and --threads must be positive");
     }
     let problems: Vec<&str> = if args.problem == "all" {
         NAMES.to_vec()

@@ -280,6 +280,9 @@ pub fn run(args: PlanArgs) -> Result<()> {
     if args.particles == 0 || args.iterations == 0 {
         bail!("--particles and --iterations must be positive");
     }
+    if args.threads == Some(0) {
+        bail!("--threads must be positive (leave it out for every core)");
+    }
     let hand = super::hand::load_hand(&args.hand, graspswarm::hand::human::HAND_LENGTH)?;
     let object =
         super::object::load_object(&args.object, args.object_scale, args.mass, None, args.mu)?;
