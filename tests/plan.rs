@@ -437,7 +437,8 @@ fn assert_feasible_fronts(p: &GraspProblem, seeds: &[u64], least: usize) {
 /// The searched wrist starts one particle at the open hand placed at the object's default
 /// approach, at the stand-off the placement search finds for the free wrist's reach: the
 /// guess decodes to that pose (or to the one placed from a given start), and its closing
-/// touches with several fingertips and nothing else. Seeds of the cube that found no feasible grasp from a random start find many.
+/// touches with several fingertips and nothing else. Seeds of the cube that found no feasible
+/// grasp from a random start find many.
 #[test]
 fn close_mode_with_the_free_wrist_starts_from_the_placed_open_hand() {
     use graspswarm::grasp::{default_approach, WristMode};

@@ -795,8 +795,8 @@ pub(crate) fn search(ws: &[ContactWrenches], norm: Norm, p: &Search) -> (Real, V
         // or a pair direction; the procedure runs on until it converges only where these
         // never succeed.
         let closer = || {
-            let (h2, u2) = refine(ws, u, norm, MORE_STEPS);
-            let (mut h2, mut u2) = if h2 <= h { (h2, u2) } else { (h, u) };
+            // `refine` only takes steps that lower the value: never above `h`.
+            let (mut h2, mut u2) = refine(ws, u, norm, MORE_STEPS);
             if let Some(r) = exact_or_pair(&u2, h2) {
                 return r;
             }
