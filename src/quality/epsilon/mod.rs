@@ -162,33 +162,43 @@ pub fn support(ws: &[ContactWrenches], u: &V6, norm: Norm) -> Real {
     }
 }
 
-/// [`support`] at four directions at once (`u.len() == 4`), in lanes the compiler vectorises:
-/// each lane does [`piece_value`]'s operations in its order, so the values are the same bits.
-fn support4(ws: &[ContactWrenches], u: &[V6], norm: Norm) -> [Real; 4] {
-    let lanes = |k: usize| -> [Real; 4] { std::array::from_fn(|l| u[l][k]) };
-    let c: [[Real; 4]; 6] = std::array::from_fn(lanes);
+/// Directions sampled at once, in lanes.
+const LANES: usize = 8;
+
+/// [`LANES`] directions, coordinate by coordinate.
+type Block = [[Real; LANES]; 6];
+
+/// [`support`] at the [`LANES`] directions of a block, in lanes the compiler vectorises: each
+/// lane does [`piece_value`]'s operations in its order (no fused multiply-adds), so the values
+/// are the same bits.
+#[inline(always)]
+fn support_block(ws: &[ContactWrenches], c: &Block, norm: Norm) -> [Real; LANES] {
     // `dot`'s sum, from its first product (adding it to `Sum`'s -0.0 changes no bit).
-    let dot4 = |v: &V6| -> [Real; 4] {
-        let mut s: [Real; 4] = std::array::from_fn(|l| c[0][l] * v[0]);
+    let dot_lanes = |v: &V6| -> [Real; LANES] {
+        let mut s: [Real; LANES] = std::array::from_fn(|l| c[0][l] * v[0]);
         for k in 1..6 {
-            for l in 0..4 {
+            for l in 0..LANES {
                 s[l] += c[k][l] * v[k];
             }
         }
         s
     };
-    let mut h: [Real; 4] = [if norm == Norm::L1 { 0.0 } else { -0.0 }; 4];
+    let mut h: [Real; LANES] = [if norm == Norm::L1 { 0.0 } else { -0.0 }; LANES];
     for w in ws {
-        let (an, a1, a2) = (dot4(&w.normal), dot4(&w.tangent[0]), dot4(&w.tangent[1]));
-        let mut v: [Real; 4] =
+        let (an, a1, a2) = (
+            dot_lanes(&w.normal),
+            dot_lanes(&w.tangent[0]),
+            dot_lanes(&w.tangent[1]),
+        );
+        let mut v: [Real; LANES] =
             std::array::from_fn(|l| an[l] + w.mu * (a1[l] * a1[l] + a2[l] * a2[l]).sqrt());
         if w.soft {
-            let ar = dot4(&w.torsion);
-            for l in 0..4 {
+            let ar = dot_lanes(&w.torsion);
+            for l in 0..LANES {
                 v[l] += w.gamma * ar[l].abs();
             }
         }
-        for l in 0..4 {
+        for l in 0..LANES {
             h[l] = match norm {
                 Norm::L1 => h[l].max(v[l]),
                 Norm::Linf => h[l] + v[l].max(0.0),
@@ -196,6 +206,55 @@ fn support4(ws: &[ContactWrenches], u: &[V6], norm: Norm) -> [Real; 4] {
         }
     }
     h
+}
+
+/// [`support_block`] over `blocks`, into `out` (`LANES` values per block).
+#[inline(always)]
+fn support_blocks_body(ws: &[ContactWrenches], blocks: &[Block], norm: Norm, out: &mut [Real]) {
+    for (c, o) in blocks.iter().zip(out.chunks_exact_mut(LANES)) {
+        o.copy_from_slice(&support_block(ws, c, norm));
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+mod wide {
+    use super::*;
+    /// [`support_blocks_body`] in 512-bit registers.
+    #[target_feature(enable = "avx512f")]
+    pub(super) fn avx512(ws: &[ContactWrenches], blocks: &[Block], norm: Norm, out: &mut [Real]) {
+        support_blocks_body(ws, blocks, norm, out);
+    }
+    /// [`support_blocks_body`] in 256-bit registers.
+    #[target_feature(enable = "avx2")]
+    pub(super) fn avx2(ws: &[ContactWrenches], blocks: &[Block], norm: Norm, out: &mut [Real]) {
+        support_blocks_body(ws, blocks, norm, out);
+    }
+}
+
+/// [`support`] at every direction of `blocks` (`LANES` values per block into `out`), in the
+/// widest registers the processor has; the same bits whatever they are.
+fn support_blocks(ws: &[ContactWrenches], blocks: &[Block], norm: Norm, out: &mut [Real]) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the processor has AVX-512F (checked just above).
+            return unsafe { wide::avx512(ws, blocks, norm, out) };
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor has AVX2 (checked just above).
+            return unsafe { wide::avx2(ws, blocks, norm, out) };
+        }
+    }
+    support_blocks_body(ws, blocks, norm, out);
+}
+
+/// `dirs` in blocks of [`LANES`] (the last one padded with its first direction).
+fn blocks_of(dirs: &[V6]) -> Vec<Block> {
+    dirs.chunks(LANES)
+        .map(|chunk| {
+            std::array::from_fn(|k| std::array::from_fn(|l| chunk[l.min(chunk.len() - 1)][k]))
+        })
+        .collect()
 }
 
 /// The minor cycle of Wolfe's method: move the corral's weights `w` (its first `len` points
@@ -1233,34 +1292,32 @@ impl Search {
 }
 
 pub(crate) fn search(ws: &[ContactWrenches], norm: Norm, p: &Search) -> (Real, V6) {
-    /// Sampled direction sets by size, made once.
-    type Cache = std::sync::Mutex<Vec<(usize, &'static [V6])>>;
+    /// Sampled direction sets by size (and in blocks), made once.
+    type Cache = std::sync::Mutex<Vec<(usize, &'static [V6], &'static [Block])>>;
     static DIRS: std::sync::OnceLock<Cache> = std::sync::OnceLock::new();
-    let dirs: &'static [V6] = {
+    let (dirs, blocks): (&'static [V6], &'static [Block]) = {
         let mut cache = DIRS
             .get_or_init(|| std::sync::Mutex::new(Vec::new()))
             .lock()
             .unwrap_or_else(|e| e.into_inner());
-        match cache.iter().find(|(n, _)| *n == p.samples) {
-            Some((_, d)) => d,
+        match cache.iter().find(|(n, _, _)| *n == p.samples) {
+            Some((_, d, b)) => (d, b),
             None => {
                 let d: &'static [V6] =
                     Box::leak(super::ball_directions(p.samples).into_boxed_slice());
-                cache.push((p.samples, d));
-                d
+                let b: &'static [Block] = Box::leak(blocks_of(d).into_boxed_slice());
+                cache.push((p.samples, d, b));
+                (d, b)
             }
         }
     };
-    let mut scored: Vec<(Real, usize)> = Vec::with_capacity(dirs.len());
-    let mut blocks = dirs.chunks_exact(4);
-    for (b, block) in blocks.by_ref().enumerate() {
-        let h = support4(ws, block, norm);
-        scored.extend((0..4).map(|l| (h[l], 4 * b + l)));
-    }
-    let done = scored.len();
-    for (i, u) in blocks.remainder().iter().enumerate() {
-        scored.push((support(ws, u, norm), done + i));
-    }
+    let mut values = vec![0.0; blocks.len() * LANES];
+    support_blocks(ws, blocks, norm, &mut values);
+    let mut scored: Vec<(Real, usize)> = values[..dirs.len()]
+        .iter()
+        .enumerate()
+        .map(|(i, &h)| (h, i))
+        .collect();
     // The best `descents` in order of value, ties by index (as a stable sort would order
     // them), without sorting the rest.
     let by_value = |a: &(Real, usize), b: &(Real, usize)| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1));
@@ -1525,18 +1582,22 @@ mod tests {
     }
 
     #[test]
-    fn support4_is_support_to_the_bit() {
+    fn support_blocks_are_support_to_the_bit() {
         let mut rnd = super::sweep_tests::lcg(11);
         for ws in hard_and_soft_wrenches() {
             for norm in [Norm::L1, Norm::Linf] {
-                for _ in 0..100 {
-                    let u: Vec<V6> = (0..4)
-                        .map(|_| std::array::from_fn(|_| 2.0 * rnd() - 1.0))
-                        .collect();
-                    let h = support4(&ws, &u, norm);
-                    for l in 0..4 {
-                        assert_eq!(h[l].to_bits(), support(&ws, &u[l], norm).to_bits());
-                    }
+                // 101 directions: twelve full blocks and a padded one.
+                let u: Vec<V6> = (0..101)
+                    .map(|_| std::array::from_fn(|_| 2.0 * rnd() - 1.0))
+                    .collect();
+                let blocks = blocks_of(&u);
+                let mut h = vec![0.0; blocks.len() * LANES];
+                support_blocks(&ws, &blocks, norm, &mut h);
+                let mut plain = vec![0.0; blocks.len() * LANES];
+                support_blocks_body(&ws, &blocks, norm, &mut plain);
+                for l in 0..u.len() {
+                    assert_eq!(h[l].to_bits(), support(&ws, &u[l], norm).to_bits());
+                    assert_eq!(plain[l].to_bits(), h[l].to_bits());
                 }
             }
         }
