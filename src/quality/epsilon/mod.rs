@@ -33,7 +33,13 @@
 //!   model cannot leave). Such an end more than 1% above the best value so far is not
 //!   polished, Newton's method takes the first structure that converges there (the pieces all
 //!   but equal first), and a later descent that comes within 0.05 rad of it, no lower, stops
-//!   (it is in that basin).
+//!   (it is in that basin). Where a step fails because the highest piece at the trial point is
+//!   near its cone's kink, that piece's support point there joins the model as one more cut (a
+//!   proximal bundle method): descents toward a kink then converge in 7-11 steps where they
+//!   stalled for up to 30. Such first-order stationary ends (at a kink, or on a saddle) more
+//!   than 1% above the best are not polished either: their polish found the stationary point
+//!   again (the saddle above) or a basin other descents hold (a test checks that the
+//!   convex-concave procedure from each such end reaches no value below the best minimum).
 //! - Linf descends by the same kind of model, `sum_i max(0, h_i + g_i . d) + rho/2 |d|^2`,
 //!   whose dual is a quadratic programme on the box `[0, 1]^k` (projected coordinate descent;
 //!   `refine_model_linf`), and every end is polished. The eta-steepest descent it replaces (10
@@ -65,10 +71,14 @@
 //! best 128 of 4,096 samples, and eta-steepest Linf searches from 64 and 128 spread starts):
 //! neither norm misses a value (with 2,048 L1 samples one L1 value by 2.8e-4, a narrow basin
 //! no spread start reached; with 40 Linf starts one Linf value by 1.2%), where every
-//! eta-steepest Linf search missed 7-9, by up to 8.4%. One L1 evaluation of the five-contact
-//! example (`eps_timing`) is 4.4 million instructions, 0.36-0.43 ms (10.7 million before, about
-//! three times the time, side by side), Linf 1.6-1.8 ms (0.9-1.2 ms before, with the misses
-//! above; the first evaluation of a process also builds the direction sets).
+//! eta-steepest Linf search missed 7-9, by up to 8.4%. Over 1,000 random grasps of another
+//! seed (43), the L1 search without kink cuts missed two values (by 4% and 0.65%) this one
+//! finds, and misses none of its values. One L1 evaluation of the five-contact example
+//! (`eps_timing`) is 2.9 million instructions, about 0.24 ms (0.31 ms without the kink cuts,
+//! 0.36 ms also without the eight-lane sampling, side by side; 4.5 and 10.7 million
+//! instructions for the two earlier searches), Linf 1.6-1.8 ms (0.9-1.2 ms for the
+//! eta-steepest search, with the misses above; the first evaluation of a process also builds
+//! the direction sets).
 //! GraspIt's linearised epsilon through Qhull (`quality::linearized`, feature `qhull`) takes several
 //! times as long with 8 edges per cone, and is 4% low.
 //!
@@ -649,13 +659,20 @@ fn affine_minimiser<const CAP: usize>(
 /// sphere's tangent space), from its dual (a quadratic programme on the simplex,
 /// [`simplex_qp`], warm-started from the last step's active pieces, each corral's affine
 /// minimiser by [`affine_minimiser`]). A step that does not
-/// lower the value by a tenth of the model's prediction is halved (twice), then retried with
-/// `rho` eight times larger; `rho` halves after a full step. Unlike a descent along the
+/// lower the value by a tenth of the model's prediction is halved (twice); if none does and
+/// the highest piece at the last point tried is near its cone's kink (where one gradient
+/// cannot model it), that point's support point of the piece joins the model as a further
+/// cut (`h(v) >= s . v` holds everywhere, `s` being a point of `W`), a proximal bundle
+/// method, and `rho` doubles; otherwise `rho` grows eight-fold (four such failures end the
+/// descent). `rho` halves after a full step. Unlike a descent along the
 /// min-norm subgradient, the model sees the pieces just below the maximum, so steps do not
-/// overshoot onto them, and it converges to the basin's minimum. Returns the value, the
-/// direction, and whether the end is near the minimum (the last model predicted less than
-/// [`NEAR_MINIMUM`] of a decrease, with `rho` not stiffened a thousand-fold). More than
-/// [`MODEL_CAP`] contacts fall back to [`refine`].
+/// overshoot onto them, and it converges to the basin's minimum; without the kink cuts,
+/// descents toward a kink stalled there for up to 30 steps. Returns the value, the
+/// direction, and how it ended: near its basin's minimum (the last model predicted less than
+/// [`NEAR_MINIMUM`] of a decrease, with `rho` not stiffened a thousand-fold, no piece at its
+/// kink, no kink cut, and curving up, [`curves_up`]), first-order stationary otherwise (at a
+/// kink or on a saddle), stopped, or joined. More than [`MODEL_CAP`] contacts fall back to
+/// [`refine`].
 fn refine_model(
     ws: &[ContactWrenches],
     mut u: V6,
@@ -674,6 +691,13 @@ fn refine_model(
     let mut q = [[0.0; MODEL_CAP]; MODEL_CAP];
     let mut cs = [0.0; MODEL_CAP];
     let mut lam = [0.0; MODEL_CAP];
+    // The bundle: support points of the pieces met at rejected trial points (each a cut
+    // `h(v) >= s . v` valid everywhere), their pieces, and when each was added.
+    let mut cuts = [[0.0; 6]; MODEL_CAP];
+    let mut cut_piece = [0usize; MODEL_CAP];
+    let mut cut_age = [0usize; MODEL_CAP];
+    let mut n_cuts = 0;
+    let mut added = 0;
     let mut rho: Real = 0.0;
     let mut h = support(ws, &u, Norm::L1);
     let same = SAME_BASIN.cos();
@@ -685,22 +709,22 @@ fn refine_model(
             return (h, u, End::Joined);
         }
         model_pieces(ws, &u, &mut hs, &mut gs, &mut q);
+        for j in 0..n_cuts {
+            set_cut(&cuts[j], &u, k + j, &mut hs, &mut gs, &mut q);
+        }
         if rho == 0.0 {
             rho = (0..k).map(|i| q[i][i].sqrt()).fold(1e-300, Real::max) * 2.0;
             rho0 = rho;
         }
-        for _ in 0..4 {
-            for i in 0..k {
+        let mut plain = 0;
+        for _ in 0..8 {
+            let m = k + n_cuts;
+            for i in 0..m {
                 cs[i] = -rho * (hs[i] - h);
             }
-            simplex_qp(&q, k, &cs[..k], &mut lam[..k]);
-            let mut d = [0.0; 6];
-            for i in 0..k {
-                for kk in 0..6 {
-                    d[kk] -= lam[i] * gs[i][kk] / rho;
-                }
-            }
-            let model = (0..k)
+            simplex_qp(&q, m, &cs[..m], &mut lam[..m]);
+            let d = model_direction(&gs[..m], &lam[..m], rho);
+            let model = (0..m)
                 .map(|i| hs[i] + dot(&gs[i], &d))
                 .fold(Real::NEG_INFINITY, Real::max);
             let predicted = h - model;
@@ -708,27 +732,124 @@ fn refine_model(
             if predicted <= MODEL_STOP * h {
                 break 'steps;
             }
-            if let Some(next) = model_step(ws, Norm::L1, (&u, h), &d, predicted, &mut rho) {
-                (u, h) = next;
-                continue 'steps;
-            }
+            let trial = match model_step(ws, Norm::L1, (&u, h), &d, predicted, &mut rho, 1.0) {
+                Ok(next) => {
+                    (u, h) = next;
+                    continue 'steps;
+                }
+                Err(trial) => trial,
+            };
+            // The highest piece at the trial point: near its cone's kink, where one gradient
+            // cannot model it, its support point there joins the bundle (in place of the
+            // oldest cut without weight when the bundle is full) and `rho` doubles; else
+            // `rho` grows eight-fold, and four such failures end the descent.
+            let (_, i, s) = (0..k)
+                .map(|i| {
+                    let (v, g) = piece(&ws[i], &trial);
+                    (v, i, g)
+                })
+                .fold((Real::NEG_INFINITY, 0, [0.0; 6]), |a, b| {
+                    if b.0 > a.0 {
+                        b
+                    } else {
+                        a
+                    }
+                });
+            let slot = if !(near_kink(&ws[i], &trial, h) || near_kink(&ws[i], &u, h)) {
+                None
+            } else if k + n_cuts < MODEL_CAP {
+                n_cuts += 1;
+                Some(n_cuts - 1)
+            } else {
+                (0..n_cuts)
+                    .filter(|&j| lam[k + j] <= 0.0)
+                    .min_by_key(|&j| cut_age[j])
+            };
+            let Some(slot) = slot else {
+                rho *= 8.0;
+                plain += 1;
+                if plain == 4 {
+                    break 'steps;
+                }
+                continue;
+            };
+            rho *= 2.0;
+            cuts[slot] = s;
+            cut_piece[slot] = i;
+            cut_age[slot] = added;
+            added += 1;
+            lam[k + slot] = 0.0;
+            set_cut(&s, &u, k + slot, &mut hs, &mut gs, &mut q);
         }
         break;
     }
     // At a cone's kink (an active piece's tangential or torsional part near zero) the model's
     // one gradient per piece misjudges the decrease: such an end is only a stall.
-    let at_kink = ws.iter().any(|w| {
-        let (a1, a2) = (dot(&u, &w.tangent[0]), dot(&u, &w.tangent[1]));
-        let tan = w.mu * (a1 * a1 + a2 * a2).sqrt();
-        let tor = if w.soft {
-            w.gamma * dot(&u, &w.torsion).abs()
-        } else {
-            Real::INFINITY
-        };
-        piece_value(w, &u) >= h * (1.0 - 1e-3) && tan.min(tor) <= KINK_NEAR * h
-    });
-    let near = converged && !at_kink && curves_up(ws, &u, h, &gs[..k], &lam[..k]);
-    (h, u, if near { End::Near } else { End::Stopped })
+    let at_kink = ws
+        .iter()
+        .any(|w| piece_value(w, &u) >= h * (1.0 - 1e-3) && near_kink(w, &u, h));
+    // The pieces' multipliers, their cuts' included.
+    let mut piece_lam = [0.0; MODEL_CAP];
+    piece_lam[..k].copy_from_slice(&lam[..k]);
+    for j in 0..n_cuts {
+        piece_lam[cut_piece[j]] += lam[k + j];
+    }
+    let end = if !converged {
+        End::Stopped
+    } else if at_kink || n_cuts > 0 {
+        End::Kink
+    } else if curves_up(ws, &u, h, &gs[..k], &piece_lam[..k]) {
+        End::Near
+    } else {
+        End::Saddle
+    };
+    (h, u, end)
+}
+
+/// Whether a piece's tangential (or torsional) part at `u` is within [`KINK_NEAR`] of the
+/// value `h`: near its cone's kink.
+fn near_kink(w: &ContactWrenches, u: &V6, h: Real) -> bool {
+    let (a1, a2) = (dot(u, &w.tangent[0]), dot(u, &w.tangent[1]));
+    let tan = w.mu * (a1 * a1 + a2 * a2).sqrt();
+    let tor = if w.soft {
+        w.gamma * dot(u, &w.torsion).abs()
+    } else {
+        Real::INFINITY
+    };
+    tan.min(tor) <= KINK_NEAR * h
+}
+
+/// Row `r` of a model descent's pieces for the cut of support point `s` at `u`: its value
+/// `s . u`, its gradient projected on the tangent space, and its Gram entries with rows
+/// `0..=r`.
+fn set_cut(
+    s: &V6,
+    u: &V6,
+    r: usize,
+    hs: &mut [Real; MODEL_CAP],
+    gs: &mut [V6; MODEL_CAP],
+    q: &mut [[Real; MODEL_CAP]; MODEL_CAP],
+) {
+    let v = dot(s, u);
+    hs[r] = v;
+    for kk in 0..6 {
+        gs[r][kk] = s[kk] - v * u[kk];
+    }
+    for j in 0..=r {
+        q[r][j] = dot(&gs[r], &gs[j]);
+        q[j][r] = q[r][j];
+    }
+}
+
+/// The step `d = -sum_i lam_i g_i / rho` of a model descent's dual solution.
+fn model_direction(gs: &[V6], lam: &[Real], rho: Real) -> V6 {
+    let mut d = [0.0; 6];
+    for (g, l) in gs.iter().zip(lam) {
+        for kk in 0..6 {
+            d[kk] -= l * g[kk] / rho;
+        }
+    }
+    d
 }
 
 /// The second-order condition at a first-order stationary end `u` (value `h`) of a model
@@ -842,7 +963,7 @@ fn model_pieces(
 
 /// A model descent's step from `(u, h)` along `d`, the model predicting `predicted`: the step,
 /// then halves of it, accepted where the value falls by a tenth of the prediction (`rho`
-/// halves after a full step); `None`, with `rho` eight times stiffer, when none is.
+/// halves after a full step); else the last point tried, with `rho` `stiffen` times stiffer.
 fn model_step(
     ws: &[ContactWrenches],
     norm: Norm,
@@ -850,22 +971,24 @@ fn model_step(
     d: &V6,
     predicted: Real,
     rho: &mut Real,
-) -> Option<(V6, Real)> {
+    stiffen: Real,
+) -> Result<(V6, Real), V6> {
     let mut t = 1.0;
+    let mut v: V6 = *u;
     for halving in 0..3 {
-        let mut v: V6 = std::array::from_fn(|kk| u[kk] + t * d[kk]);
+        v = std::array::from_fn(|kk| u[kk] + t * d[kk]);
         normalise(&mut v);
         let hv = support(ws, &v, norm);
         if hv <= h - 0.1 * t * predicted {
             if halving == 0 {
                 *rho *= 0.5;
             }
-            return Some((v, hv));
+            return Ok((v, hv));
         }
         t *= 0.5;
     }
-    *rho *= 8.0;
-    None
+    *rho *= stiffen;
+    Err(v)
 }
 
 /// [`refine_model`] for the Linf norm: the model `sum_i max(0, h_i + g_i . d) + rho/2 |d|^2`,
@@ -917,18 +1040,13 @@ fn refine_model_linf(ws: &[ContactWrenches], mut u: V6, steps: usize) -> (Real, 
                     break;
                 }
             }
-            let mut d = [0.0; 6];
-            for i in 0..k {
-                for kk in 0..6 {
-                    d[kk] -= lam[i] * gs[i][kk] / rho;
-                }
-            }
+            let d = model_direction(&gs[..k], &lam[..k], rho);
             let model: Real = (0..k).map(|i| (hs[i] + dot(&gs[i], &d)).max(0.0)).sum();
             let predicted = h - model;
             if predicted <= MODEL_STOP * h {
                 break 'steps;
             }
-            if let Some(next) = model_step(ws, Norm::Linf, (&u, h), &d, predicted, &mut rho) {
+            if let Ok(next) = model_step(ws, Norm::Linf, (&u, h), &d, predicted, &mut rho, 8.0) {
                 (u, h) = next;
                 continue 'steps;
             }
@@ -947,6 +1065,11 @@ enum End {
     Stopped,
     /// Within [`SAME_BASIN`] of a known near-minimum end, and no lower: in its basin.
     Joined,
+    /// First-order stationary at a cone's kink: not known to be a minimum.
+    Kink,
+    /// First-order stationary, not at a kink, but not curving up along the active pieces'
+    /// valley: a saddle, or a point of a flat valley's floor.
+    Saddle,
 }
 
 /// [`polish_steps`] run to convergence (60 steps at most): the tests' independent check of a
@@ -1238,6 +1361,8 @@ const MODEL_STOP: Real = 1e-5;
 /// An active piece whose tangential (or torsional) part is below this fraction of the value is
 /// near its cone's kink.
 const KINK_NEAR: Real = 0.05;
+/// A radius at most this (times the largest wrench of a unit normal force) is zero.
+const ZERO_RADIUS: Real = 1e-12;
 
 /// The Ferrari-Canny radius and its minimising direction: the support function on
 /// [`SAMPLES`] directions, cheap descents from the best [`DESCENTS`], exact polishes of the
@@ -1398,9 +1523,12 @@ pub(crate) fn search(ws: &[ContactWrenches], norm: Norm, p: &Search) -> (Real, V
     for (h, u, end) in local {
         // A converged model descent ended at its basin's minimum (within far less than
         // `CONVERGED_MARGIN`): one well above the best value so far cannot hold the global one;
-        // one that joined such an end's basin is polished with it.
+        // one that joined such an end's basin is polished with it. A first-order stationary
+        // end that is not known to be a minimum (at a kink or on a saddle) well above the best
+        // leads into basins other descents hold.
         let converged = end == End::Near;
-        if end == End::Joined || (converged && h > best.0 * (1.0 + CONVERGED_MARGIN)) {
+        let stationary = matches!(end, End::Near | End::Kink | End::Saddle);
+        if end == End::Joined || (stationary && h > best.0 * (1.0 + CONVERGED_MARGIN)) {
             continue;
         }
         if polished.len() >= p.polishes || h <= 0.0 {
@@ -1468,6 +1596,15 @@ pub(crate) fn search(ws: &[ContactWrenches], norm: Norm, p: &Search) -> (Real, V
         if e < best.0 {
             best = (e, v);
         }
+    }
+    // Descents toward a boundary through the origin approach zero without reaching it: a
+    // radius within rounding of zero (relative to the wrenches of unit normal forces) is zero.
+    let scale = ws
+        .iter()
+        .map(|w| dot(&w.normal, &w.normal).sqrt())
+        .fold(0.0, Real::max);
+    if best.0 <= ZERO_RADIUS * scale {
+        best.0 = 0.0;
     }
     best
 }
@@ -1707,12 +1844,15 @@ mod tests {
                     chosen.push(i);
                 }
             }
-            let mut converged = 0;
+            let (mut converged, mut stationary) = (0, Vec::new());
+            let mut best_near = Real::INFINITY;
             for &i in &chosen {
                 let (h, u, end) = refine_model(&ws, dirs[i], L1_STEPS, &[]);
-                let near = end == End::Near;
                 assert!(h <= scored.iter().find(|s| s.1 == i).unwrap().0, "rose");
-                if !near {
+                if matches!(end, End::Kink | End::Saddle) {
+                    stationary.push((h, u, end));
+                }
+                if end != End::Near {
                     continue;
                 }
                 converged += 1;
@@ -1720,8 +1860,28 @@ mod tests {
                 // lowers it (Newton's method may jump to a lower stationary point nearby).
                 let (e, _) = polish(&ws, u, h, Norm::L1);
                 assert!(e <= h * (1.0 + 1e-12) && (h - e) < 1e-4 * h, "{h} -> {e}");
+                best_near = best_near.min(h);
             }
             assert!(converged >= at_least, "{converged} of {}", chosen.len());
+            // The other first-order stationary ends (at a kink, where the bundle of kink cuts
+            // converges too, or on a saddle or a valley's floor) are not polished when more
+            // than `CONVERGED_MARGIN` above the best: from every such end the convex-concave
+            // procedure (a descent that cannot leave the basin) reaches no value below the
+            // best minimum, whatever basin it leads into.
+            assert!(
+                stationary.len() >= at_least / 4,
+                "{} stationary",
+                stationary.len()
+            );
+            for (h, u, end) in stationary {
+                if h > best_near * (1.0 + CONVERGED_MARGIN) {
+                    let (e, _) = polish(&ws, u, h, Norm::L1);
+                    assert!(
+                        e >= best_near * (1.0 - 1e-9),
+                        "{end:?} {h} -> {e} < {best_near}"
+                    );
+                }
+            }
         }
     }
 }
@@ -1979,10 +2139,39 @@ mod search_tests {
     /// minimiser, an SOCP, reaches the same boundary).
     #[test]
     fn linf_finds_the_minimum_the_eta_steepest_search_missed() {
+        let cs = corpus_grasp(42, 590);
+        let ctx = GraspContext::new(Vec3::zeros(), 0.03);
+        let (e, u) = epsilon(&cs, &ctx, Norm::Linf);
+        assert!((e - 0.398_119_241_8).abs() < 1e-9, "{e}");
+        let r = ray_length(&cs, &ctx, &u, Norm::Linf).unwrap();
+        assert!((r - e).abs() < 1e-6 * e, "ray {r} vs {e}");
+    }
+
+    /// Two L1 minima of the seed-43 corpus the search without kink cuts missed (by 4% and
+    /// 0.65%: its descents stalled at cones' kinks), and a grasp whose boundary passes
+    /// through the origin, where descents approach zero without reaching it.
+    #[test]
+    fn l1_finds_the_minima_the_search_without_kink_cuts_missed() {
+        let ctx = GraspContext::new(Vec3::zeros(), 0.03);
+        for (g, value) in [(601, 0.517_438_675_353), (969, 0.287_330_145_362)] {
+            let cs = corpus_grasp(43, g);
+            let (e, u) = epsilon(&cs, &ctx, Norm::L1);
+            assert!((e - value).abs() < 1e-9, "grasp {g}: {e}");
+            let r = ray_length(&cs, &ctx, &u, Norm::L1).unwrap();
+            assert!((r - e).abs() < 1e-6 * e, "grasp {g}: ray {r} vs {e}");
+        }
+        let v = Epsilon(Norm::L1).evaluate(&corpus_grasp(42, 60), &ctx);
+        assert_eq!(v.status, Status::NotForceClosure);
+        assert_eq!(v.value, Some(0.0));
+    }
+
+    /// Grasp `index` of the random corpus of `seed` (3-6 contacts on a sphere, jittered
+    /// normals, mixed friction, a fifth soft) that the searches were compared on.
+    fn corpus_grasp(seed: u64, index: usize) -> Vec<Contact> {
         use rand::{RngExt, SeedableRng};
-        let mut rng = crate::mopso::SwarmRng::seed_from_u64(42);
+        let mut rng = crate::mopso::SwarmRng::seed_from_u64(seed);
         let mut cs = Vec::new();
-        for g in 0..=590usize {
+        for g in 0..=index {
             let k = 3 + g % 4;
             cs = (0..k)
                 .map(|i| {
@@ -2005,11 +2194,7 @@ mod search_tests {
                 })
                 .collect();
         }
-        let ctx = GraspContext::new(Vec3::zeros(), 0.03);
-        let (e, u) = epsilon(&cs, &ctx, Norm::Linf);
-        assert!((e - 0.398_119_241_8).abs() < 1e-9, "{e}");
-        let r = ray_length(&cs, &ctx, &u, Norm::Linf).unwrap();
-        assert!((r - e).abs() < 1e-6 * e, "ray {r} vs {e}");
+        cs
     }
 
     /// Random grasps: k contacts on a sphere, jittered normals, mixed friction and models.
