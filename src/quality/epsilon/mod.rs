@@ -1416,6 +1416,39 @@ impl Search {
     }
 }
 
+/// The `n` smallest of `values` (at least one) as `(value, index)`, in order of value, ties
+/// by index (as a stable sort orders them). Only the values up to a threshold are selected
+/// and sorted: the rank `1.5 n` value among every eighth one (where fewer than `n` values lie
+/// below it, all of them).
+fn smallest(values: &[Real], n: usize) -> Vec<(Real, usize)> {
+    let n = n.clamp(1, values.len().max(1));
+    let by_value = |a: &(Real, usize), b: &(Real, usize)| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1));
+    let mut out: Vec<(Real, usize)> = Vec::new();
+    if 4 * n < values.len() {
+        let mut sample: Vec<Real> = values.iter().step_by(8).copied().collect();
+        let rank = (3 * n / 16 + 8).min(sample.len() - 1);
+        sample.select_nth_unstable_by(rank, |a, b| a.total_cmp(b));
+        let t = sample[rank];
+        out.extend(
+            (values.iter().enumerate())
+                .filter(|(_, v)| v.total_cmp(&t).is_le())
+                .map(|(i, &v)| (v, i)),
+        );
+        if out.len() < n {
+            out.clear();
+        }
+    }
+    if out.is_empty() {
+        out.extend(values.iter().enumerate().map(|(i, &v)| (v, i)));
+    }
+    if n < out.len() {
+        out.select_nth_unstable_by(n - 1, by_value);
+        out.truncate(n);
+    }
+    out.sort_unstable_by(by_value);
+    out
+}
+
 pub(crate) fn search(ws: &[ContactWrenches], norm: Norm, p: &Search) -> (Real, V6) {
     /// Sampled direction sets by size (and in blocks), made once.
     type Cache = std::sync::Mutex<Vec<(usize, &'static [V6], &'static [Block])>>;
@@ -1438,14 +1471,7 @@ pub(crate) fn search(ws: &[ContactWrenches], norm: Norm, p: &Search) -> (Real, V
     };
     let mut values = vec![0.0; blocks.len() * LANES];
     support_blocks(ws, blocks, norm, &mut values);
-    let mut scored: Vec<(Real, usize)> = values[..dirs.len()]
-        .iter()
-        .enumerate()
-        .map(|(i, &h)| (h, i))
-        .collect();
-    // The best `descents` in order of value, ties by index (as a stable sort would order
-    // them), without sorting the rest.
-    let by_value = |a: &(Real, usize), b: &(Real, usize)| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1));
+    let values = &values[..dirs.len()];
     let spread = p.spread;
     // Spread starts are picked from the best `SPREAD_POOL` times as many samples, and mostly
     // found among the best four times as many: those are selected and sorted first, the rest
@@ -1455,11 +1481,7 @@ pub(crate) fn search(ws: &[ContactWrenches], norm: Norm, p: &Search) -> (Real, V
     } else {
         (p.descents, p.descents)
     };
-    let (head, pool) = (head.clamp(1, scored.len()), pool.clamp(1, scored.len()));
-    if head < scored.len() {
-        scored.select_nth_unstable_by(head - 1, by_value);
-    }
-    scored[..head].sort_unstable_by(by_value);
+    let mut scored = smallest(values, head);
     if scored[0].0 <= 0.0 {
         return (0.0, dirs[scored[0].1]);
     }
@@ -1468,13 +1490,12 @@ pub(crate) fn search(ws: &[ContactWrenches], norm: Norm, p: &Search) -> (Real, V
         let c = spread.cos();
         let mut chosen: Vec<(Real, usize)> = Vec::with_capacity(p.descents);
         let mut k = 0;
-        while k < scored.len() && chosen.len() < p.descents {
-            if k == head {
-                if pool < scored.len() {
-                    scored[head..].select_nth_unstable_by(pool - head - 1, by_value);
+        while chosen.len() < p.descents {
+            if k == scored.len() {
+                if scored.len() >= pool.min(values.len()) {
+                    break;
                 }
-                scored.truncate(pool);
-                scored[head..].sort_unstable_by(by_value);
+                scored = smallest(values, pool);
             }
             let (h, i) = scored[k];
             if chosen.iter().all(|&(_, j)| dot(&dirs[i], &dirs[j]) < c) {
@@ -1713,6 +1734,33 @@ mod tests {
                 for _ in 0..200 {
                     let u: V6 = std::array::from_fn(|_| 2.0 * rnd() - 1.0);
                     assert_eq!(piece_value(w, &u).to_bits(), piece(w, &u).0.to_bits());
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn smallest_is_the_head_of_a_stable_sort() {
+        let mut rnd = super::sweep_tests::lcg(5);
+        for len in [1usize, 7, 100, 4096] {
+            // Ties (values rounded to a few levels) and a NaN among them.
+            let mut v: Vec<Real> = (0..len).map(|_| (rnd() * 50.0).round()).collect();
+            if len > 10 {
+                v[3] = Real::NAN;
+            }
+            let mut sorted: Vec<(Real, usize)> =
+                v.iter().enumerate().map(|(i, &x)| (x, i)).collect();
+            sorted.sort_by(|a, b| a.0.total_cmp(&b.0));
+            for n in [1, 5, 40, 160, 640, 5000] {
+                let got = smallest(&v, n);
+                let want = &sorted[..n.min(len)];
+                assert_eq!(got.len(), want.len());
+                for (g, w) in got.iter().zip(want) {
+                    assert_eq!(
+                        (g.0.to_bits(), g.1),
+                        (w.0.to_bits(), w.1),
+                        "len {len} n {n}"
+                    );
                 }
             }
         }
