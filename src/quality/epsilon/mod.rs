@@ -692,9 +692,8 @@ fn refine_model(
     let mut cs = [0.0; MODEL_CAP];
     let mut lam = [0.0; MODEL_CAP];
     // The bundle: support points of the pieces met at rejected trial points (each a cut
-    // `h(v) >= s . v` valid everywhere), their pieces, and when each was added.
+    // `h(v) >= s . v` valid everywhere), and when each was added.
     let mut cuts = [[0.0; 6]; MODEL_CAP];
-    let mut cut_piece = [0usize; MODEL_CAP];
     let mut cut_age = [0usize; MODEL_CAP];
     let mut n_cuts = 0;
     let mut added = 0;
@@ -732,7 +731,7 @@ fn refine_model(
             if predicted <= MODEL_STOP * h {
                 break 'steps;
             }
-            let trial = match model_step(ws, Norm::L1, (&u, h), &d, predicted, &mut rho, 1.0) {
+            let trial = match model_step(ws, Norm::L1, (&u, h), &d, predicted, &mut rho) {
                 Ok(next) => {
                     (u, h) = next;
                     continue 'steps;
@@ -775,7 +774,6 @@ fn refine_model(
             };
             rho *= 2.0;
             cuts[slot] = s;
-            cut_piece[slot] = i;
             cut_age[slot] = added;
             added += 1;
             lam[k + slot] = 0.0;
@@ -783,22 +781,17 @@ fn refine_model(
         }
         break;
     }
-    // At a cone's kink (an active piece's tangential or torsional part near zero) the model's
-    // one gradient per piece misjudges the decrease: such an end is only a stall.
+    // At a cone's kink (an active piece's tangential or torsional part near zero), or with
+    // kink cuts in the model, a converged end is first-order stationary but not known to be a
+    // minimum (there is no curvature test for kinks).
     let at_kink = ws
         .iter()
         .any(|w| piece_value(w, &u) >= h * (1.0 - 1e-3) && near_kink(w, &u, h));
-    // The pieces' multipliers, their cuts' included.
-    let mut piece_lam = [0.0; MODEL_CAP];
-    piece_lam[..k].copy_from_slice(&lam[..k]);
-    for j in 0..n_cuts {
-        piece_lam[cut_piece[j]] += lam[k + j];
-    }
     let end = if !converged {
         End::Stopped
     } else if at_kink || n_cuts > 0 {
         End::Kink
-    } else if curves_up(ws, &u, h, &gs[..k], &piece_lam[..k]) {
+    } else if curves_up(ws, &u, h, &gs[..k], &lam[..k]) {
         End::Near
     } else {
         End::Saddle
@@ -963,7 +956,7 @@ fn model_pieces(
 
 /// A model descent's step from `(u, h)` along `d`, the model predicting `predicted`: the step,
 /// then halves of it, accepted where the value falls by a tenth of the prediction (`rho`
-/// halves after a full step); else the last point tried, with `rho` `stiffen` times stiffer.
+/// halves after a full step); else the last point tried.
 fn model_step(
     ws: &[ContactWrenches],
     norm: Norm,
@@ -971,7 +964,6 @@ fn model_step(
     d: &V6,
     predicted: Real,
     rho: &mut Real,
-    stiffen: Real,
 ) -> Result<(V6, Real), V6> {
     let mut t = 1.0;
     let mut v: V6 = *u;
@@ -987,7 +979,6 @@ fn model_step(
         }
         t *= 0.5;
     }
-    *rho *= stiffen;
     Err(v)
 }
 
@@ -1046,10 +1037,11 @@ fn refine_model_linf(ws: &[ContactWrenches], mut u: V6, steps: usize) -> (Real, 
             if predicted <= MODEL_STOP * h {
                 break 'steps;
             }
-            if let Ok(next) = model_step(ws, Norm::Linf, (&u, h), &d, predicted, &mut rho, 8.0) {
+            if let Ok(next) = model_step(ws, Norm::Linf, (&u, h), &d, predicted, &mut rho) {
                 (u, h) = next;
                 continue 'steps;
             }
+            rho *= 8.0;
         }
         break;
     }
