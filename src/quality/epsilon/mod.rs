@@ -789,12 +789,10 @@ fn refine_model(
         .any(|w| piece_value(w, &u) >= h * (1.0 - 1e-3) && near_kink(w, &u, h));
     let end = if !converged {
         End::Stopped
-    } else if at_kink || n_cuts > 0 {
-        End::Kink
-    } else if curves_up(ws, &u, h, &gs[..k], &lam[..k]) {
+    } else if !at_kink && n_cuts == 0 && curves_up(ws, &u, h, &gs[..k], &lam[..k]) {
         End::Near
     } else {
-        End::Saddle
+        End::Stationary
     };
     (h, u, end)
 }
@@ -1057,11 +1055,10 @@ enum End {
     Stopped,
     /// Within [`SAME_BASIN`] of a known near-minimum end, and no lower: in its basin.
     Joined,
-    /// First-order stationary at a cone's kink: not known to be a minimum.
-    Kink,
-    /// First-order stationary, not at a kink, but not curving up along the active pieces'
-    /// valley: a saddle, or a point of a flat valley's floor.
-    Saddle,
+    /// First-order stationary but not known to be a minimum: at a cone's kink (or with kink
+    /// cuts), or not curving up along the active pieces' valley (a saddle, or a point of a flat
+    /// valley's floor).
+    Stationary,
 }
 
 /// [`polish_steps`] run to convergence (60 steps at most): the tests' independent check of a
@@ -1540,7 +1537,7 @@ pub(crate) fn search(ws: &[ContactWrenches], norm: Norm, p: &Search) -> (Real, V
         // end that is not known to be a minimum (at a kink or on a saddle) well above the best
         // leads into basins other descents hold.
         let converged = end == End::Near;
-        let stationary = matches!(end, End::Near | End::Kink | End::Saddle);
+        let stationary = matches!(end, End::Near | End::Stationary);
         if end == End::Joined || (stationary && h > best.0 * (1.0 + CONVERGED_MARGIN)) {
             continue;
         }
@@ -1889,7 +1886,7 @@ mod tests {
             for &i in &chosen {
                 let (h, u, end) = refine_model(&ws, dirs[i], L1_STEPS, &[]);
                 assert!(h <= scored.iter().find(|s| s.1 == i).unwrap().0, "rose");
-                if matches!(end, End::Kink | End::Saddle) {
+                if end == End::Stationary {
                     stationary.push((h, u, end));
                 }
                 if end != End::Near {
