@@ -257,15 +257,25 @@ impl ContactReport {
         self.link_contacts.clear();
         for f in fingers {
             self.fingertip_gaps.push(f.tip_gap);
-            self.contacts.extend(f.contact);
-            self.penetrations.extend(f.tip_penetration);
+            if let Some(c) = f.contact {
+                self.contacts.push(c);
+            }
+            if let Some(h) = f.tip_penetration {
+                self.penetrations.push(h);
+            }
         }
+        // Mostly empty: skip the calls (an evaluation's bookkeeping is a tenth of its time).
+        let add = |to: &mut Vec<LinkHit>, from: &[LinkHit]| {
+            if !from.is_empty() {
+                to.extend_from_slice(from);
+            }
+        };
         for f in fingers {
-            self.penetrations.extend_from_slice(&f.penetrations);
-            self.link_contacts.extend_from_slice(&f.link_contacts);
+            add(&mut self.penetrations, &f.penetrations);
+            add(&mut self.link_contacts, &f.link_contacts);
         }
-        self.penetrations.extend_from_slice(palm);
-        self.link_contacts.extend_from_slice(palm_touch);
+        add(&mut self.penetrations, palm);
+        add(&mut self.link_contacts, palm_touch);
     }
 }
 
