@@ -150,8 +150,10 @@ fn penetrating_links_are_reported_by_name() {
 fn per_finger_reports_assemble_into_the_whole_hands() {
     // Detection finger by finger (what paper mode caches) and the palm, assembled, is the
     // report of the whole hand: the same contacts, gaps, penetrations and touches in the
-    // same order, over random poses that touch, penetrate and miss.
-    use graspswarm::contact::{detect_finger_into, detect_palm_into, ContactReport, FingerReport};
+    // same order, over random poses that touch, penetrate and miss; so too when the lanes
+    // that pose the fingers have found the links beyond the object's bounding sphere (which
+    // detection then skips).
+    use graspswarm::contact::{detect_fingers_into, detect_palm_into, ContactReport, FingerReport};
     use graspswarm::mopso::SwarmRng;
     use rand::{RngExt, SeedableRng};
     let hand = human_hand();
@@ -162,6 +164,7 @@ fn per_finger_reports_assemble_into_the_whole_hands() {
     let (mut palm, mut palm_touch) = (Vec::new(), Vec::new());
     let mut assembled = ContactReport::default();
     let mut seen = [0usize; 3];
+    let mut skipped = 0;
     for (name, at) in [
         ("sphere", Vec3::new(0.08, 0.0, 0.07)),
         ("cube", Vec3::new(0.14, 0.0, 0.07)),
@@ -182,12 +185,21 @@ fn per_finger_reports_assemble_into_the_whole_hands() {
                 .collect();
             hand.forward_unchecked(&dofs, &Iso3::identity(), &mut frames);
             let whole = detect_contacts(&hand, &frames, &obj, &opts);
-            for (fi, f) in fingers.iter_mut().enumerate() {
-                detect_finger_into(&hand, &frames, &obj, &opts, fi, f);
-            }
             palm.clear();
             palm_touch.clear();
             detect_palm_into(&hand, &frames, &obj, &opts, &mut palm, &mut palm_touch);
+            let all = vec![true; hand.fingers().len()];
+            let none = vec![0u64; all.len()];
+            detect_fingers_into(&hand, &frames, &obj, &opts, (&all, &none), &mut fingers);
+            assembled.assemble(&fingers, &palm, &palm_touch);
+            assert_eq!(assembled, whole, "{name}");
+            // Posed again by the lanes with the object's probe: the same frames, and the
+            // links found far skipped.
+            let mut far = vec![0u64; all.len()];
+            let probe = obj.probe(opts.tolerance);
+            hand.forward_fingers_probed(&all, &dofs, &mut frames, probe, &mut far);
+            skipped += far.iter().map(|f| f.count_ones() as usize).sum::<usize>();
+            detect_fingers_into(&hand, &frames, &obj, &opts, (&all, &far), &mut fingers);
             assembled.assemble(&fingers, &palm, &palm_touch);
             assert_eq!(assembled, whole, "{name}");
             seen[0] += usize::from(!whole.contacts.is_empty());
@@ -198,6 +210,9 @@ fn per_finger_reports_assemble_into_the_whole_hands() {
             seen[2] += usize::from(!whole.link_contacts.is_empty());
         }
     }
+    // Of the 10,800 links the lanes posed (900 poses, four fingers, three capsules), 5,933
+    // were found beyond and skipped.
+    assert!(skipped > 4000, "{skipped} links skipped");
     assert!(
         seen.iter().all(|&s| s >= 5),
         "contacts, penetrations, touches seen: {seen:?}"

@@ -154,13 +154,14 @@ fn detect_tip(
 }
 
 /// The links of finger `fi` (whose pad has gap `gap`): penetrations and touches pushed in
-/// joint order.
+/// joint order. Bit `k` of `far` set: the link after joint `k` is known to be beyond the
+/// tolerance (its geometry is not tested).
 fn detect_links(
     hand: &Hand,
     frames: &HandFrames,
     object: &Object,
     opts: &ContactOptions,
-    (fi, gap): (usize, Real),
+    (fi, gap, far): (usize, Real, u64),
     penetrations: &mut Vec<LinkHit>,
     link_contacts: &mut Vec<LinkHit>,
 ) {
@@ -169,6 +170,9 @@ fn detect_links(
     let tip = frames.fingertips()[fi];
     let tip_touch = gap.abs() <= tol;
     for (k, joint) in finger.joints.iter().enumerate() {
+        if k < 64 && far & (1 << k) != 0 {
+            continue;
+        }
         let frame = &frames.links()[finger.first_joint() + k];
         for g in &joint.geometry {
             if object.gap_exceeds(g, frame, tol) {
@@ -222,28 +226,37 @@ pub fn detect_palm_into(
     }
 }
 
-/// One finger's pad and links, into a reused report (what [`detect_contacts_into`] finds for
-/// that finger; see [`ContactReport::assemble`]).
-pub fn detect_finger_into(
+/// Every finger `fi` with `changed[fi]`: its pad and links into `out[fi]`, a reused report
+/// (what [`detect_contacts_into`] finds for that finger; see [`ContactReport::assemble`]).
+/// Bit `k` of `far[fi]` (where given) set: the link after the finger's joint `k` is known
+/// to be beyond the tolerance, as [`Hand::forward_fingers_probed`] reports it with the
+/// object's [`Object::probe`]; its geometry is not tested (the report is the same).
+pub fn detect_fingers_into(
     hand: &Hand,
     frames: &HandFrames,
     object: &Object,
     opts: &ContactOptions,
-    fi: usize,
-    out: &mut FingerReport,
+    (changed, far): (&[bool], &[u64]),
+    out: &mut [FingerReport],
 ) {
-    (out.tip_gap, out.contact, out.tip_penetration) = detect_tip(hand, frames, object, opts, fi);
-    out.penetrations.clear();
-    out.link_contacts.clear();
-    detect_links(
-        hand,
-        frames,
-        object,
-        opts,
-        (fi, out.tip_gap),
-        &mut out.penetrations,
-        &mut out.link_contacts,
-    );
+    for (fi, report) in out.iter_mut().enumerate() {
+        if !changed[fi] {
+            continue;
+        }
+        (report.tip_gap, report.contact, report.tip_penetration) =
+            detect_tip(hand, frames, object, opts, fi);
+        report.penetrations.clear();
+        report.link_contacts.clear();
+        detect_links(
+            hand,
+            frames,
+            object,
+            opts,
+            (fi, report.tip_gap, far.get(fi).copied().unwrap_or(0)),
+            &mut report.penetrations,
+            &mut report.link_contacts,
+        );
+    }
 }
 
 impl ContactReport {
@@ -317,7 +330,7 @@ pub fn detect_contacts_into(
             frames,
             object,
             opts,
-            (fi, gap),
+            (fi, gap, 0),
             &mut out.penetrations,
             &mut out.link_contacts,
         );

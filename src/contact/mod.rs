@@ -38,7 +38,7 @@ mod detect;
 
 pub use close::{CloseOutcome, Closer, ClosingOptions};
 pub use detect::{
-    detect_contacts, detect_contacts_into, detect_finger_into, detect_fingertips_into,
+    detect_contacts, detect_contacts_into, detect_fingers_into, detect_fingertips_into,
     detect_palm_into, ContactOptions, ContactReport, FingerReport, LinkHit, LinkId,
 };
 

@@ -40,7 +40,7 @@
 //! against 5.41 on the barrel) as when they were solved.
 
 use crate::contact::{
-    detect_contacts_into, detect_finger_into, detect_palm_into, CloseOutcome, Closer,
+    detect_contacts_into, detect_fingers_into, detect_palm_into, CloseOutcome, Closer,
     ClosingOptions, Contact, ContactOptions, ContactReport, FingerReport, LinkHit,
 };
 use crate::hand::{Hand, HandFrames};
@@ -220,6 +220,8 @@ struct Posed {
     palm_touch: Vec<LinkHit>,
     /// Per finger: posed again by the current call (a buffer).
     changed: Vec<bool>,
+    /// Per finger: its links the lanes found beyond the tolerance (a buffer).
+    far: Vec<u64>,
 }
 
 /// Everything about one evaluated decision vector.
@@ -562,6 +564,7 @@ impl Problem for GraspProblem {
                 palm: Vec::new(),
                 palm_touch: Vec::new(),
                 changed: vec![false; self.hand.fingers().len()],
+                far: vec![0; self.hand.fingers().len()],
             },
         }
     }
@@ -615,23 +618,9 @@ impl Problem for GraspProblem {
         violation += LINK_CONTACT * r.link_contacts.len() as Real;
         let have = r.contacts.len();
         if have < self.settings.min_contacts {
-            // The gaps of the fingertips nearest to touching: repeatedly take the smallest
-            // remaining one (no allocation; a hand has few fingers).
-            let tol = self.settings.tolerance;
-            let mut taken = 0u64;
-            let mut sum = 0.0;
-            for _ in 0..(self.settings.min_contacts - have) {
-                let mut best: Option<(usize, Real)> = None;
-                for (i, g) in r.fingertip_gaps.iter().enumerate().take(64) {
-                    let a = g.abs();
-                    if a > tol && taken & (1 << i) == 0 && best.is_none_or(|(_, b)| a < b) {
-                        best = Some((i, a));
-                    }
-                }
-                let Some((i, a)) = best else { break };
-                taken |= 1 << i;
-                sum += a;
-            }
+            // The gaps of the fingertips nearest to touching.
+            let need = self.settings.min_contacts - have;
+            let sum = smallest_gaps_sum(&r.fingertip_gaps, self.settings.tolerance, need);
             violation += sum + 1e-4;
         }
         let mut unresisted = false;
@@ -735,6 +724,56 @@ fn hit_finger(hit: &crate::contact::LinkHit) -> Option<usize> {
     }
 }
 
+/// The sum, smallest first, of the `k` smallest `|gap|` above `tol` among the first 64 of
+/// `gaps` (fewer when fewer are above it).
+fn smallest_gaps_sum(gaps: &[Real], tol: Real, k: usize) -> Real {
+    // The smallest `k` so far, ascending (a hand has few fingers: insertion).
+    const K: usize = 16;
+    let mut best = [0.0; K];
+    let mut n = 0;
+    for g in gaps.iter().take(64) {
+        let a = g.abs();
+        if a.is_nan() || a <= tol || k == 0 {
+            continue;
+        }
+        if n == k.min(K) {
+            if a >= best[n - 1] {
+                continue;
+            }
+            n -= 1;
+        }
+        let mut j = n;
+        while j > 0 && best[j - 1] > a {
+            best[j] = best[j - 1];
+            j -= 1;
+        }
+        best[j] = a;
+        n += 1;
+    }
+    if k <= K {
+        return best[..n].iter().fold(0.0, |s, a| s + a);
+    }
+    sum_by_selection(gaps, tol, k)
+}
+
+/// [`smallest_gaps_sum`] by repeatedly taking the smallest remaining one.
+fn sum_by_selection(gaps: &[Real], tol: Real, k: usize) -> Real {
+    let (mut taken, mut sum) = (0u64, 0.0);
+    for _ in 0..k {
+        let mut next: Option<(usize, Real)> = None;
+        for (i, g) in gaps.iter().enumerate().take(64) {
+            let a = g.abs();
+            if a > tol && taken & (1 << i) == 0 && next.is_none_or(|(_, b)| a < b) {
+                next = Some((i, a));
+            }
+        }
+        let Some((i, a)) = next else { break };
+        taken |= 1 << i;
+        sum += a;
+    }
+    sum
+}
+
 /// The fingers of the penetrating links in report order, as a note for
 /// [`GraspProblem::regenerate_noted`]; 0 (no note) when they do not fit.
 fn penetration_note(report: &ContactReport) -> u64 {
@@ -773,13 +812,14 @@ impl GraspProblem {
                     .iter()
                     .any(|&d| p.dofs[d].to_bits() != ws.dofs[d].to_bits());
         }
+        // The lanes measure the links against the object's bounding sphere as they pose
+        // them, so detection skips the far ones (most) without testing them.
+        let probe = self.object.probe(copts.tolerance);
+        let (changed, far) = (&p.changed, &mut p.far);
         self.hand
-            .forward_fingers_unchecked(&p.changed, &ws.dofs, &mut ws.frames);
-        for (fi, report) in p.fingers.iter_mut().enumerate() {
-            if p.changed[fi] {
-                detect_finger_into(&self.hand, &ws.frames, &self.object, copts, fi, report);
-            }
-        }
+            .forward_fingers_probed(changed, &ws.dofs, &mut ws.frames, probe, far);
+        let (hand, frames, object) = (&self.hand, &ws.frames, &self.object);
+        detect_fingers_into(hand, frames, object, copts, (changed, far), &mut p.fingers);
         p.dofs.copy_from_slice(&ws.dofs);
         p.wrist = *wrist;
         p.valid = true;
@@ -797,5 +837,44 @@ impl GraspProblem {
             x[i] = d.min + (d.max - d.min) * rng.random::<Real>();
         }
         !dofs.is_empty()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    /// The insertion of the smallest gaps sums what repeated selection does, to the bit:
+    /// ties, NaNs, gaps within the tolerance, fewer above it than wanted, more than its
+    /// buffer wanted.
+    #[test]
+    fn smallest_gaps_sum_is_the_sum_of_repeated_selection() {
+        let mut rng = SwarmRng::seed_from_u64(5);
+        for trial in 0..2000 {
+            let n = rng.random_range(0..12);
+            let gaps: Vec<Real> = (0..n)
+                .map(|_| match rng.random_range(0..8) {
+                    0 => Real::NAN,
+                    1 => 5e-4,
+                    2 => -0.002,
+                    3 => 0.002,
+                    _ => 0.05 * (rng.random::<Real>() - 0.3),
+                })
+                .collect();
+            let k = if trial % 100 == 0 {
+                20
+            } else {
+                rng.random_range(0..6)
+            };
+            let (a, b) = (
+                smallest_gaps_sum(&gaps, 1e-3, k),
+                sum_by_selection(&gaps, 1e-3, k),
+            );
+            assert_eq!(a.to_bits(), b.to_bits(), "{gaps:?} k {k}: {a} {b}");
+        }
+        // By hand: the two smallest above 1 mm of |gaps|.
+        let s = smallest_gaps_sum(&[0.004, -0.002, 0.0005, 0.003], 1e-3, 2);
+        assert!((s - 0.005).abs() < 1e-15, "{s}");
     }
 }

@@ -14,7 +14,8 @@
 // Lane-wise arithmetic reads best with lane indices.
 #![allow(clippy::needless_range_loop)]
 
-use super::{Finger, Hand, JointFrame};
+use super::{Finger, Geometry, Hand, JointFrame};
+use crate::math::Vec3;
 use crate::math::{Iso3, Real, Rot3};
 use nalgebra as na;
 
@@ -34,6 +35,11 @@ impl L {
     #[inline(always)]
     fn map2(self, o: L, f: impl Fn(Real, Real) -> Real) -> L {
         L(std::array::from_fn(|i| f(self.0[i], o.0[i])))
+    }
+    /// Bit `l` set where lane `l` of `self` exceeds `o`'s.
+    #[inline(always)]
+    fn gt_mask(self, o: L) -> u32 {
+        (0..LANES).fold(0, |m, l| m | (u32::from(self.0[l] > o.0[l]) << l))
     }
 }
 
@@ -86,6 +92,14 @@ struct JointLanes {
     offset: L,
     ratio: L,
     dof: [usize; LANES],
+    /// The link's one ball or capsule, for a [`Probe`]: its core segment from `ca` along
+    /// `cab` (link frame), `1 / |cab|^2` (0 for a ball) and its radius; bit `l` of `geom` set
+    /// when lane `l`'s link has exactly one geometry and it is a ball or a capsule.
+    ca: [L; 3],
+    cab: [L; 3],
+    inv_l2: L,
+    cr: L,
+    geom: u32,
 }
 
 /// Up to [`LANES`] consecutive fingers posed together: chains of the same number of DH
@@ -145,11 +159,31 @@ impl Group {
                     offset: L::splat(0.0),
                     ratio: L::splat(0.0),
                     dof: [0; LANES],
+                    ca: [L::splat(0.0); 3],
+                    cab: [L::splat(0.0); 3],
+                    inv_l2: L::splat(0.0),
+                    cr: L::splat(0.0),
+                    geom: 0,
                 };
                 for (l, f) in fingers.iter().enumerate() {
                     let j = &f.joints[k];
                     if let JointFrame::Dh { a, d, theta, .. } = j.frame {
                         (jl.a.0[l], jl.d.0[l], jl.theta.0[l]) = (a, d, theta);
+                    }
+                    let core = match j.geometry.as_slice() {
+                        [Geometry::Capsule { a, b, radius }] => Some((a, b, radius)),
+                        [Geometry::Sphere { center, radius }] => Some((center, center, radius)),
+                        _ => None,
+                    };
+                    if let Some((a, b, radius)) = core {
+                        let ab = b - a;
+                        let l2 = ab.norm_squared();
+                        for c in 0..3 {
+                            (jl.ca[c].0[l], jl.cab[c].0[l]) = (a[c], ab[c]);
+                        }
+                        jl.inv_l2.0[l] = if l2 > 0.0 { 1.0 / l2 } else { 0.0 };
+                        jl.cr.0[l] = *radius;
+                        jl.geom |= 1 << l;
                     }
                     (jl.cb.0[l], jl.sb.0[l]) = half_twist[f.first_joint + k];
                     (jl.offset.0[l], jl.ratio.0[l]) = (j.drive.offset, j.drive.ratio);
@@ -199,6 +233,81 @@ fn sin_cos(x: L) -> (L, L) {
     out
 }
 
+/// A ball the fingers' link geometry is measured against as the lanes pose it
+/// ([`Hand::forward_fingers_probed`]): a link whose one ball or capsule lies farther than
+/// `radius` from `center` (the distance from `center` to its core segment, less its radius,
+/// exceeds `radius`) is reported far.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Probe {
+    center: Vec3,
+    radius: Real,
+}
+
+impl Probe {
+    /// A probe; `None` unless the centre is finite and the radius finite and at least 0.
+    ///
+    /// ```
+    /// use graspswarm::hand::Probe;
+    /// use graspswarm::math::Vec3;
+    /// assert!(Probe::new(Vec3::zeros(), 0.03).is_some());
+    /// assert!(Probe::new(Vec3::zeros(), -1e-3).is_none());
+    /// ```
+    pub fn new(center: Vec3, radius: Real) -> Option<Probe> {
+        (center.iter().all(|c| c.is_finite()) && radius.is_finite() && radius >= 0.0)
+            .then_some(Probe { center, radius })
+    }
+}
+
+/// The lanes (of `geom`) whose link geometry, at the frame `t` of joint `j`, lies beyond the
+/// probe: in the link frame (the conjugate rotation of the centre, `v - w s + u x s` with
+/// `s = 2 u x v`), the squared distance to the core segment against the squared reach.
+#[inline(always)]
+fn probe_far(j: &JointLanes, t: &FrameLanes, probe: &Probe) -> u32 {
+    let v = [
+        L::splat(probe.center.x) - t.p[0],
+        L::splat(probe.center.y) - t.p[1],
+        L::splat(probe.center.z) - t.p[2],
+    ];
+    let (w, ux, uy, uz) = (t.w, t.x, t.y, t.z);
+    let (sx, sy, sz) = (
+        2.0 * (uy * v[2] - uz * v[1]),
+        2.0 * (uz * v[0] - ux * v[2]),
+        2.0 * (ux * v[1] - uy * v[0]),
+    );
+    let local = [
+        v[0] - w * sx + (uy * sz - uz * sy),
+        v[1] - w * sy + (uz * sx - ux * sz),
+        v[2] - w * sz + (ux * sy - uy * sx),
+    ];
+    let ac = [local[0] - j.ca[0], local[1] - j.ca[1], local[2] - j.ca[2]];
+    let along = ac[0] * j.cab[0] + ac[1] * j.cab[1] + ac[2] * j.cab[2];
+    let tt = (along * j.inv_l2).map2(L::splat(0.0), Real::max);
+    let tt = tt.map2(L::splat(1.0), Real::min);
+    let d = [
+        ac[0] - j.cab[0] * tt,
+        ac[1] - j.cab[1] * tt,
+        ac[2] - j.cab[2] * tt,
+    ];
+    let d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    let reach = j.cr + probe.radius;
+    d2.gt_mask(reach * reach) & j.geom
+}
+
+/// Where a pass of the lanes writes: the links and joint values (flat joint order) and, with
+/// a probe, the far links of every finger (bit `k`: the link after joint `k`).
+struct Out<'a> {
+    links: &'a mut [Iso3],
+    values: &'a mut [Real],
+    far: &'a mut [u64],
+}
+
+/// A pass of the lanes: the lanes in `changed` are written, and measured against the probe.
+#[derive(Clone, Copy)]
+struct Pass {
+    changed: u32,
+    probe: Option<Probe>,
+}
+
 /// A frame per lane: quaternion `(w, x, y, z)` and translation.
 #[derive(Clone, Copy)]
 struct FrameLanes {
@@ -211,14 +320,8 @@ struct FrameLanes {
 
 /// The chain of every lane; writes the links (and joint values) of the fingers in `changed`.
 #[inline(always)]
-fn forward_body(
-    plan: &Group,
-    dofs: &[Real],
-    bases: &[Iso3],
-    changed: u32,
-    links: &mut [Iso3],
-    values: &mut [Real],
-) {
+fn forward_body(plan: &Group, dofs: &[Real], bases: &[Iso3], pass: Pass, out: Out<'_>) {
+    let changed = pass.changed;
     let mut t = FrameLanes {
         w: L::splat(1.0),
         x: L::splat(0.0),
@@ -265,11 +368,18 @@ fn forward_body(
             z: nz,
             p: moved,
         };
+        let far = match &pass.probe {
+            Some(probe) if j.geom & changed != 0 => probe_far(j, &t, probe),
+            _ => 0,
+        };
         for l in 0..plan.fingers {
             if changed & (1 << l) != 0 {
                 let i = plan.first_joint + l * n + k;
-                values[i] = q.0[l];
-                links[i] = Iso3::from_parts(
+                if far != 0 {
+                    out.far[plan.first + l] |= u64::from(far >> l & 1) << k;
+                }
+                out.values[i] = q.0[l];
+                out.links[i] = Iso3::from_parts(
                     na::Translation3::new(moved[0].0[l], moved[1].0[l], moved[2].0[l]),
                     Rot3::new_unchecked(na::Quaternion::new(nw.0[l], nx.0[l], ny.0[l], nz.0[l])),
                 );
@@ -282,7 +392,7 @@ fn forward_body(
 /// the same operations in the same order, so the same bits (tested against both).
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
-    use super::{na, Group, Iso3, Real, Rot3, L, LANES};
+    use super::{na, Group, Iso3, JointLanes, Out, Pass, Probe, Real, Rot3, L, LANES};
     use std::arch::x86_64::*;
 
     #[inline]
@@ -408,15 +518,53 @@ mod avx2 {
         out
     }
 
+    #[inline]
     #[target_feature(enable = "avx2")]
-    pub(super) fn forward(
-        plan: &Group,
-        dofs: &[Real],
-        bases: &[Iso3],
-        changed: u32,
-        links: &mut [Iso3],
-        values: &mut [Real],
-    ) {
+    fn max(a: __m256d, b: __m256d) -> __m256d {
+        _mm256_max_pd(a, b)
+    }
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn min(a: __m256d, b: __m256d) -> __m256d {
+        _mm256_min_pd(a, b)
+    }
+
+    /// `super::probe_far` on the frame `(w, x, y, z, px, py, pz)`.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn probe_far(j: &JointLanes, t: [__m256d; 7], probe: &Probe) -> u32 {
+        let [w, ux, uy, uz, px, py, pz] = t;
+        let two = set(2.0);
+        let c = probe.center;
+        let (vx, vy, vz) = (sub(set(c.x), px), sub(set(c.y), py), sub(set(c.z), pz));
+        let sx = mul(two, sub(mul(uy, vz), mul(uz, vy)));
+        let sy = mul(two, sub(mul(uz, vx), mul(ux, vz)));
+        let sz = mul(two, sub(mul(ux, vy), mul(uy, vx)));
+        let lx = add(sub(vx, mul(w, sx)), sub(mul(uy, sz), mul(uz, sy)));
+        let ly = add(sub(vy, mul(w, sy)), sub(mul(uz, sx), mul(ux, sz)));
+        let lz = add(sub(vz, mul(w, sz)), sub(mul(ux, sy), mul(uy, sx)));
+        let (acx, acy, acz) = (
+            sub(lx, ld(&j.ca[0])),
+            sub(ly, ld(&j.ca[1])),
+            sub(lz, ld(&j.ca[2])),
+        );
+        let (abx, aby, abz) = (ld(&j.cab[0]), ld(&j.cab[1]), ld(&j.cab[2]));
+        let along = add(add(mul(acx, abx), mul(acy, aby)), mul(acz, abz));
+        let tt = min(max(mul(along, ld(&j.inv_l2)), set(0.0)), set(1.0));
+        let (dx, dy, dz) = (
+            sub(acx, mul(abx, tt)),
+            sub(acy, mul(aby, tt)),
+            sub(acz, mul(abz, tt)),
+        );
+        let d2 = add(add(mul(dx, dx), mul(dy, dy)), mul(dz, dz));
+        let reach = add(ld(&j.cr), set(probe.radius));
+        let gt = _mm256_cmp_pd::<_CMP_GT_OQ>(d2, mul(reach, reach));
+        _mm256_movemask_pd(gt) as u32 & j.geom
+    }
+
+    #[target_feature(enable = "avx2")]
+    pub(super) fn forward(plan: &Group, dofs: &[Real], bases: &[Iso3], pass: Pass, out: Out<'_>) {
+        let changed = pass.changed;
         let (mut w0, mut x0, mut y0, mut z0) =
             ([1.0; LANES], [0.0; LANES], [0.0; LANES], [0.0; LANES]);
         let mut p0 = [[0.0; LANES]; 3];
@@ -457,13 +605,22 @@ mod avx2 {
             let my = add(add(add(py, vy), mul(w, sy)), sub(mul(z, sx), mul(x, sz)));
             let mz = add(add(add(pz, vz), mul(w, sz)), sub(mul(x, sy), mul(y, sx)));
             (w, x, y, z, px, py, pz) = (nw, nx, ny, nz, mx, my, mz);
+            let far = match &pass.probe {
+                Some(probe) if j.geom & changed != 0 => {
+                    probe_far(j, [w, x, y, z, px, py, pz], probe)
+                }
+                _ => 0,
+            };
             let (qs, ws, xs, ys, zs) = (lanes(q), lanes(nw), lanes(nx), lanes(ny), lanes(nz));
             let (mxs, mys, mzs) = (lanes(mx), lanes(my), lanes(mz));
             for l in 0..plan.fingers {
                 if changed & (1 << l) != 0 {
                     let i = plan.first_joint + l * n + k;
-                    values[i] = qs[l];
-                    links[i] = Iso3::from_parts(
+                    if far != 0 {
+                        out.far[plan.first + l] |= u64::from(far >> l & 1) << k;
+                    }
+                    out.values[i] = qs[l];
+                    out.links[i] = Iso3::from_parts(
                         na::Translation3::new(mxs[l], mys[l], mzs[l]),
                         Rot3::new_unchecked(na::Quaternion::new(ws[l], xs[l], ys[l], zs[l])),
                     );
@@ -489,6 +646,29 @@ impl Hand {
         dofs: &[Real],
         out: &mut super::HandFrames,
     ) {
+        self.forward_fingers_probed(changed, dofs, out, None, &mut []);
+    }
+
+    /// [`Hand::forward_fingers_unchecked`], and with a probe, for every finger `i` posed
+    /// (`i < far.len()`), `far[i]` set to the links the lanes found beyond it: bit `k` for the
+    /// link after joint `k` when its one geometry (a ball or a capsule) lies farther than the
+    /// probe's radius from its centre ([`Probe`]). Fingers posed one at a time, and links
+    /// with other geometry, report none (0 bits), so a caller tests those itself; a bit set
+    /// is certain up to rounding (the squared distances of the lanes, some 1e-16 relative).
+    pub fn forward_fingers_probed(
+        &self,
+        changed: &[bool],
+        dofs: &[Real],
+        out: &mut super::HandFrames,
+        probe: Option<Probe>,
+        far: &mut [u64],
+    ) {
+        let probe = probe.filter(|_| far.len() >= self.fingers.len());
+        for (f, c) in far.iter_mut().zip(changed) {
+            if *c {
+                *f = 0;
+            }
+        }
         let groups = self.lanes.as_ref().map_or(&[][..], |p| &p.groups[..]);
         let mut next = groups.iter().peekable();
         let mut fi = 0;
@@ -509,16 +689,24 @@ impl Hand {
                 }
             } else {
                 let bases = &out.bases[fi..fi + g.fingers];
-                let (links, values) = (&mut out.links, &mut out.joint_values);
+                let pass = Pass {
+                    changed: mask,
+                    probe,
+                };
+                let o = Out {
+                    links: &mut out.links,
+                    values: &mut out.joint_values,
+                    far: &mut *far,
+                };
                 #[cfg(target_arch = "x86_64")]
                 if std::arch::is_x86_feature_detected!("avx2") {
                     // SAFETY: the processor has AVX2 (checked just above).
-                    unsafe { avx2::forward(g, dofs, bases, mask, links, values) };
+                    unsafe { avx2::forward(g, dofs, bases, pass, o) };
                 } else {
-                    forward_body(g, dofs, bases, mask, links, values);
+                    forward_body(g, dofs, bases, pass, o);
                 }
                 #[cfg(not(target_arch = "x86_64"))]
-                forward_body(g, dofs, bases, mask, links, values);
+                forward_body(g, dofs, bases, pass, o);
                 for (l, _) in flags.iter().enumerate().filter(|(_, c)| **c) {
                     let f = &self.fingers[fi + l];
                     let last = &out.links[f.first_joint + f.joints.len() - 1];
@@ -586,6 +774,8 @@ mod tests {
         let n = hand.dof_count();
         let (mut one, mut together, mut plain) =
             (hand.new_frames(), hand.new_frames(), hand.new_frames());
+        // Links found near and far.
+        let mut seen = [0usize; 2];
         for trial in 0..400 {
             let dofs: Vec<Real> = hand
                 .dofs()
@@ -621,7 +811,13 @@ mod tests {
                         hand.forward_finger_unchecked(fi, &dofs, &mut one);
                     }
                 }
-                hand.forward_fingers_unchecked(&mask, &dofs, &mut together);
+                // A probe about the palm, so that some links are beyond it and some not.
+                let centre = wrist.translation.vector
+                    + Vec3::new(rng.random(), rng.random(), rng.random()) * 0.2
+                    - Vec3::new(0.1, 0.1, 0.1);
+                let probe = Probe::new(centre, 0.1 * rng.random::<Real>());
+                let (mut far, mut far_plain) = ([u64::MAX; 5], [u64::MAX; 5]);
+                hand.forward_fingers_probed(&mask, &dofs, &mut together, probe, &mut far);
                 // The portable path for the group of four, whatever the processor; the fifth
                 // finger alone.
                 let plan = hand.lanes.as_ref().unwrap_or_else(|| unreachable!());
@@ -632,14 +828,53 @@ mod tests {
                     .fold(0, |m, c| m << 1 | u32::from(*c));
                 let g = &plan.groups[0];
                 let bases = plain.bases[..4].to_vec();
-                forward_body(
-                    g,
-                    &dofs,
-                    &bases,
-                    bits,
-                    &mut plain.links,
-                    &mut plain.joint_values,
-                );
+                far_plain.iter_mut().zip(&mask).for_each(|(f, c)| {
+                    if *c {
+                        *f = 0;
+                    }
+                });
+                let pass = Pass {
+                    changed: bits,
+                    probe,
+                };
+                let out = Out {
+                    links: &mut plain.links,
+                    values: &mut plain.joint_values,
+                    far: &mut far_plain,
+                };
+                forward_body(g, &dofs, &bases, pass, out);
+                // The lanes' far links: those of the portable lanes, none where a finger was
+                // posed alone, and each truly beyond the probe (its distance to the segment
+                // in the world, apart, less its radius), every link truly beyond by a
+                // micrometre found (all links of this hand have one capsule but the first).
+                let alone = bits.count_ones() < 2;
+                for fi in (0..5).filter(|&fi| mask[fi]) {
+                    let lanes = fi < 4 && !alone;
+                    let want_far = if lanes { far_plain[fi] } else { 0 };
+                    assert_eq!(far[fi], want_far, "trial {trial}, finger {fi}");
+                    let probe = probe.unwrap_or_else(|| unreachable!());
+                    let f = &hand.fingers[fi];
+                    for (k, j) in f.joints.iter().enumerate() {
+                        let [Geometry::Capsule { a, b, radius }] = j.geometry.as_slice() else {
+                            assert_eq!(far[fi] >> k & 1, 0);
+                            continue;
+                        };
+                        let link = &one.links[f.first_joint + k];
+                        let (wa, wb) = (link * na::Point3::from(*a), link * na::Point3::from(*b));
+                        let (d, _) = crate::object::segment_point_distance(
+                            &wa.coords,
+                            &wb.coords,
+                            &probe.center,
+                        );
+                        let beyond = d - radius - probe.radius;
+                        seen[(far[fi] >> k & 1) as usize] += 1;
+                        if far[fi] >> k & 1 == 1 {
+                            assert!(beyond > -1e-12, "trial {trial}, finger {fi}, joint {k}");
+                        } else if lanes && !dofs.iter().any(|d| !d.is_finite() || d.abs() > 1e5) {
+                            assert!(beyond < 1e-6, "trial {trial}, finger {fi}, joint {k}");
+                        }
+                    }
+                }
                 for (fi, f) in hand.fingers.iter().enumerate().take(4) {
                     if mask[fi] {
                         plain.tips[fi] = super::super::kinematics::tip_frame(
@@ -657,6 +892,7 @@ mod tests {
                 dofs.iter_mut().for_each(|d| *d += 0.01);
             }
         }
+        assert!(seen[0] > 500 && seen[1] > 500, "{seen:?}");
     }
 
     #[test]

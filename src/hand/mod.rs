@@ -28,6 +28,7 @@ pub use file::{
     OriginDesc, PalmDesc,
 };
 pub use kinematics::{HandFrames, TipFrame};
+pub use lanes::Probe;
 
 use crate::error::{Error, Result};
 use crate::math::{Iso3, Real, UnitVec3, Vec3};
@@ -185,6 +186,8 @@ pub struct Hand {
     half_twist: Vec<(Real, Real)>,
     /// The joints by lane, when the fingers can be posed together ([`lanes`]).
     lanes: Option<lanes::LanePlan>,
+    /// The driven variables' limits, lower then upper, for [`Hand::clamp_dofs`].
+    limits: [Vec<Real>; 2],
 }
 
 /// A hand configuration: driven variables (rad) and the wrist pose (world from palm).
@@ -285,14 +288,22 @@ impl Hand {
     /// assert_eq!(dofs[1], hand.dofs()[1].min);
     /// ```
     pub fn clamp_dofs(&self, dofs: &mut [Real]) -> bool {
+        // `clamp` without its check of the limits (`min <= max` holds by construction),
+        // over the limits' own arrays: selects the compiler vectorises; NaN fails `x >= min`.
+        let [lo, hi] = &self.limits;
         let mut changed = false;
-        for (d, v) in self.dofs.iter().zip(dofs.iter_mut()) {
-            let c = if v.is_nan() {
-                d.min
+        for ((v, &min), &max) in dofs.iter_mut().zip(lo).zip(hi) {
+            let x = *v;
+            let c = if x >= min {
+                if x <= max {
+                    x
+                } else {
+                    max
+                }
             } else {
-                v.clamp(d.min, d.max)
+                min
             };
-            changed |= c.to_bits() != v.to_bits();
+            changed |= c.to_bits() != x.to_bits();
             *v = c;
         }
         changed
@@ -377,6 +388,10 @@ impl Hand {
             })
             .collect::<Vec<_>>();
         let lanes = lanes::LanePlan::new(&fingers, &half_twist);
+        let limits = [
+            dofs.iter().map(|d| d.min).collect(),
+            dofs.iter().map(|d| d.max).collect(),
+        ];
         Ok(Hand {
             name,
             palm_geometry,
@@ -385,6 +400,7 @@ impl Hand {
             joint_count: first,
             half_twist,
             lanes,
+            limits,
         })
     }
 }

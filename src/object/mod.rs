@@ -391,6 +391,21 @@ impl Object {
         self.mesh_bound(g, link).is_some_and(|b| b > max_gap)
     }
 
+    /// The ball beyond which link geometry is more than `max_gap` from the object by its
+    /// bounding sphere, as [`Object::gap_exceeds`] tests it (the same margin of 1e-12 m):
+    /// centred at the centre of mass, of radius the torque scale plus `max_gap` plus the
+    /// margin. `None` when that is negative (every geometry would be beyond).
+    ///
+    /// ```
+    /// let sphere = graspswarm::object::Object::builtin("sphere").unwrap();
+    /// assert!(sphere.probe(1e-3).is_some());
+    /// assert!(sphere.probe(-1.0).is_none());
+    /// ```
+    pub fn probe(&self, max_gap: Real) -> Option<crate::hand::Probe> {
+        const MARGIN: Real = 1e-12;
+        crate::hand::Probe::new(self.center_of_mass(), self.torque_scale + max_gap + MARGIN)
+    }
+
     /// For a mesh, a lower bound of the signed gap between link geometry (not boxes) placed
     /// at `link` and the surface, from the distance grid.
     fn mesh_bound(&self, g: &Geometry, link: &Iso3) -> Option<Real> {
