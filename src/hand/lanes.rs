@@ -10,6 +10,12 @@
 //! same order, no fused multiply-add), so the frames are the same bits whichever path
 //! computes them, and a search's results do not depend on which fingers were posed together
 //! (tested).
+//!
+//! Given a [`Probe`] (a ball: [`crate::object::Object::probe`] gives the object's bounding
+//! sphere widened by the contact tolerance), the lanes also measure each link's one ball or
+//! capsule against it while its frame is still in registers, so that detection skips the
+//! links beyond without testing them (about 80 vector instructions a pass, against some 110
+//! scalar instructions a link for [`crate::object::Object::gap_exceeds`]).
 
 // Lane-wise arithmetic reads best with lane indices.
 #![allow(clippy::needless_range_loop)]
