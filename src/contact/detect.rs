@@ -105,7 +105,7 @@ pub fn detect_contacts(
     r
 }
 
-/// What detection finds for one finger (see [`detect_finger_into`]).
+/// What detection finds for one finger (see [`detect_fingers_into`]).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct FingerReport {
     /// The fingertip pad's gap (m).
