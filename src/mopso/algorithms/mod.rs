@@ -220,12 +220,17 @@ impl Swarm {
         let n = self.n.max(1);
         for (xs, vs) in self.x.chunks_mut(n).zip(self.v.chunks_mut(n)) {
             for ((x, v), &(l, u)) in xs.iter_mut().zip(vs.iter_mut()).zip(&bounds) {
-                *x += *v;
-                if *x < l {
-                    *x = l;
-                    *v *= bounce;
-                } else if *x > u {
-                    *x = u;
+                // Selects, not branches: positions meet the bounds often and unpredictably.
+                let y = *x + *v;
+                let (below, above) = (y < l, y > u);
+                *x = if below {
+                    l
+                } else if above {
+                    u
+                } else {
+                    y
+                };
+                if below | above {
                     *v *= bounce;
                 }
             }

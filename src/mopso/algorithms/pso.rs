@@ -171,17 +171,23 @@ impl Algorithm for Pso {
                 p.v_max * (u - l)
             })
             .collect();
-        for i in 0..s.size {
-            for ((j, gj), &vmax) in g.iter().enumerate().zip(&vmax) {
-                let k = i * n + j;
+        // Particle by particle, variable by variable (the generator's order); the inertia
+        // weight multiplies in the usual form only (1 v is v, but the paper's form damps after
+        // the move).
+        let inertia = p.form == PsoForm::Inertia;
+        let rows = (s.v.chunks_mut(n.max(1)))
+            .zip(s.x.chunks(n.max(1)))
+            .zip(s.best_x.chunks(n.max(1)));
+        for ((vs, xs), bs) in rows.take(s.size) {
+            for ((((v, &x), &b), &gj), &vmax) in vs.iter_mut().zip(xs).zip(bs).zip(&g).zip(&vmax) {
                 let r1: Real = st.rng.random();
                 let r2: Real = st.rng.random();
-                let pull = p.c1 * r1 * (s.best_x[k] - s.x[k]) + p.c2 * r2 * (gj - s.x[k]);
-                let v = match p.form {
-                    PsoForm::Paper => s.v[k] + pull,
-                    PsoForm::Inertia => p.weight * s.v[k] + pull,
-                };
-                s.v[k] = v.clamp(-vmax, vmax);
+                let pull = p.c1 * r1 * (b - x) + p.c2 * r2 * (gj - x);
+                let v0 = if inertia { p.weight * *v } else { *v };
+                let w = v0 + pull;
+                // `clamp` as selects (no check of its bounds, no branch).
+                let w = if w < -vmax { -vmax } else { w };
+                *v = if w > vmax { vmax } else { w };
             }
         }
         s.move_and_bounce(problem, 0.0);
