@@ -291,22 +291,26 @@ impl Hand {
         // `clamp` without its check of the limits (`min <= max` holds by construction),
         // over the limits' own arrays: selects the compiler vectorises; NaN fails `x >= min`.
         let [lo, hi] = &self.limits;
-        let mut changed = false;
-        for ((v, &min), &max) in dofs.iter_mut().zip(lo).zip(hi) {
-            let x = *v;
-            let c = if x >= min {
-                if x <= max {
+        let n = dofs.len().min(lo.len());
+        let (dofs, lo, hi) = (&mut dofs[..n], &lo[..n], &hi[..n]);
+        // The changed bits or-ed together (a reduction the compiler vectorises, unlike a
+        // boolean's).
+        let mut changed = 0u64;
+        for i in 0..n {
+            let x = dofs[i];
+            let c = if x >= lo[i] {
+                if x <= hi[i] {
                     x
                 } else {
-                    max
+                    hi[i]
                 }
             } else {
-                min
+                lo[i]
             };
-            changed |= c.to_bits() != x.to_bits();
-            *v = c;
+            changed |= c.to_bits() ^ x.to_bits();
+            dofs[i] = c;
         }
-        changed
+        changed != 0
     }
 
     /// Build and validate a hand from its parts. Driven-variable ranges are derived from
@@ -402,5 +406,49 @@ impl Hand {
             lanes,
             limits,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `clamp_dofs` is `f64::clamp` with NaN sent to the lower limit, value by value, to the
+    /// bit (signed zeros, infinities, the limits themselves), and reports a change exactly
+    /// where a bit changed.
+    #[test]
+    fn clamping_is_clamp_to_the_bit() {
+        let hand = human::human_hand();
+        let specials = [
+            Real::NAN,
+            Real::INFINITY,
+            Real::NEG_INFINITY,
+            0.0,
+            -0.0,
+            1e-300,
+            -1e-300,
+            0.5,
+            -0.5,
+            3.0,
+            -3.0,
+        ];
+        for (i, d) in hand.dofs().iter().enumerate() {
+            for &v in specials.iter().chain(&[d.min, d.max]) {
+                let mut dofs = hand.zero_pose().dofs;
+                let before = dofs.clone();
+                dofs[i] = v;
+                let want = if v.is_nan() {
+                    d.min
+                } else {
+                    v.clamp(d.min, d.max)
+                };
+                let changed = hand.clamp_dofs(&mut dofs);
+                assert_eq!(dofs[i].to_bits(), want.to_bits(), "dof {i}, {v}");
+                assert_eq!(changed, want.to_bits() != v.to_bits(), "dof {i}, {v}");
+                for j in (0..dofs.len()).filter(|&j| j != i) {
+                    assert_eq!(dofs[j].to_bits(), before[j].to_bits());
+                }
+            }
+        }
     }
 }
