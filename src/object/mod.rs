@@ -54,6 +54,8 @@ pub struct Object {
     pose: Iso3,
     /// The pose's rotation as a matrix, for fast point transforms.
     rot: crate::math::Mat3,
+    /// Whether that is the identity (queries skip the products).
+    unrotated: bool,
     mass: Real,
     friction: Real,
     torque_scale: Real,
@@ -161,6 +163,7 @@ impl Object {
             shape,
             pose: Iso3::identity(),
             rot: crate::math::Mat3::identity(),
+            unrotated: true,
             mass,
             friction: DEFAULT_FRICTION,
             torque_scale,
@@ -266,6 +269,7 @@ impl Object {
     pub fn with_pose(mut self, pose: Iso3) -> Object {
         self.pose = pose;
         self.rot = pose.rotation.to_rotation_matrix().into_inner();
+        self.unrotated = self.rot == crate::math::Mat3::identity();
         self
     }
 
@@ -324,6 +328,15 @@ impl Object {
                 distance: l - radius,
                 point: n * radius + t,
                 normal: n,
+            };
+        }
+        if self.unrotated {
+            // Unrotated (the built-in objects): the products with the identity skipped.
+            let s = self.shape.query(&(p - t));
+            return SurfacePoint {
+                distance: s.distance,
+                point: s.point + t,
+                normal: s.normal,
             };
         }
         let local = self.rot.tr_mul(&(p - t));
@@ -1143,6 +1156,45 @@ mod tests {
         let q2 = |t: f64| ((t - 0.5) * (t - 0.5) + 1.0, 2.0 * (t - 0.5), ());
         let m = convex_min(q2, 0.5);
         assert!(m.value > 0.5 && m.value <= 1.0, "{m:?}");
+    }
+
+    /// An unrotated object's queries skip the products with the identity: the same values
+    /// as making them (compared as numbers: only a zero's sign could differ), and a rotated
+    /// object's are those of its frame.
+    #[test]
+    #[allow(clippy::float_cmp)] // the same values, exactly
+    fn unrotated_queries_are_those_of_the_identity_rotation() {
+        use crate::math::rpy;
+        use rand::{RngExt, SeedableRng};
+        let mut rng = crate::mopso::SwarmRng::seed_from_u64(23);
+        for name in ["cube", "barrel", "cylinder"] {
+            let at = Iso3::translation(0.01, -0.02, 0.03);
+            let o = Object::builtin(name).unwrap().with_pose(at);
+            assert!(o.unrotated);
+            let turn = rpy(0.3, -0.2, 1.1);
+            let r = Object::builtin(name)
+                .unwrap()
+                .with_pose(Iso3::from_parts(at.translation, turn));
+            assert!(!r.unrotated);
+            for _ in 0..500 {
+                let p = Vec3::new(rng.random(), rng.random(), rng.random()) * 0.12
+                    - Vec3::new(0.05, 0.08, 0.03);
+                let q = o.query(&p);
+                let t = at.translation.vector;
+                let s = o
+                    .shape
+                    .query(&crate::math::Mat3::identity().tr_mul(&(p - t)));
+                assert_eq!(q.distance, s.distance);
+                assert_eq!(q.point, crate::math::Mat3::identity() * s.point + t);
+                assert_eq!(q.normal, crate::math::Mat3::identity() * s.normal);
+                // Rotated: the query of the point in the object's frame, carried back.
+                let qr = r.query(&p);
+                let local = turn.inverse() * (p - t);
+                let sr = r.shape.query(&local);
+                assert!((qr.distance - sr.distance).abs() < 1e-15);
+                assert!((qr.point - (turn * sr.point + t)).norm() < 1e-15);
+            }
+        }
     }
 
     /// `gap_exceeds` (the bound in the link's frame) only says yes where `clearance` (in the
