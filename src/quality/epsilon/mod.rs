@@ -556,13 +556,26 @@ fn simplex_qp(q: &[[Real; MODEL_CAP]; MODEL_CAP], k: usize, c: &[Real], lam: &mu
             }
             len = wolfe_step(&mut s, &mut w, &rhs, len);
         }
-        // The objective's gradient `Q w + c`; a point below the corral's value enters.
-        let grad = |j: usize| (0..len).map(|i| q[j][s[i]] * w[i]).sum::<Real>() + c[j];
-        let here: Real = (0..len).map(|i| w[i] * grad(s[i])).sum();
-        let (j, gj) = (0..k)
-            .map(|j| (j, grad(j)))
-            .min_by(|a, b| a.1.total_cmp(&b.1))
-            .unwrap_or((0, here));
+        // The objective's gradient `Q w + c`, each entry once; a point below the corral's
+        // value enters (the first of the smallest).
+        let mut grad = [0.0; MODEL_CAP];
+        for (j, gj) in grad.iter_mut().enumerate().take(k) {
+            let mut acc = 0.0;
+            for i in 0..len {
+                acc += q[j][s[i]] * w[i];
+            }
+            *gj = acc + c[j];
+        }
+        let mut here = 0.0;
+        for i in 0..len {
+            here += w[i] * grad[s[i]];
+        }
+        let (mut j, mut gj) = (0, here);
+        for (i, &g) in grad.iter().enumerate().take(k) {
+            if i == 0 || g.total_cmp(&gj).is_lt() {
+                (j, gj) = (i, g);
+            }
+        }
         if gj >= here - 1e-13 * (1.0 + here.abs()) || s[..len].contains(&j) || len + 1 >= CAP {
             break;
         }
