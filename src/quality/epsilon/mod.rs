@@ -164,10 +164,22 @@ fn piece_value(w: &ContactWrenches, u: &V6) -> Real {
     }
 }
 
+/// The larger of `a` and `b` (`a` where they are equal or `b` is NaN): `Real::max` without
+/// its handling of a NaN `a` (the values compared here never are), for the maxima of the
+/// support functions (the NaN-aware maximum was 8% of an L1 evaluation's samples).
+#[inline(always)]
+fn larger(a: Real, b: Real) -> Real {
+    if b > a {
+        b
+    } else {
+        a
+    }
+}
+
 /// The support function of `W` at `u`.
 pub fn support(ws: &[ContactWrenches], u: &V6, norm: Norm) -> Real {
     match norm {
-        Norm::L1 => ws.iter().map(|w| piece_value(w, u)).fold(0.0, Real::max),
+        Norm::L1 => ws.iter().map(|w| piece_value(w, u)).fold(0.0, larger),
         Norm::Linf => ws.iter().map(|w| piece_value(w, u).max(0.0)).sum(),
     }
 }
@@ -210,7 +222,7 @@ fn support_block(ws: &[ContactWrenches], c: &Block, norm: Norm) -> [Real; LANES]
         }
         for l in 0..LANES {
             h[l] = match norm {
-                Norm::L1 => h[l].max(v[l]),
+                Norm::L1 => larger(h[l], v[l]),
                 Norm::Linf => h[l] + v[l].max(0.0),
             };
         }
@@ -738,7 +750,7 @@ fn refine_model(
             let d = model_direction(&gs[..m], &lam[..m], rho);
             let model = (0..m)
                 .map(|i| hs[i] + dot(&gs[i], &d))
-                .fold(Real::NEG_INFINITY, Real::max);
+                .fold(Real::NEG_INFINITY, larger);
             let predicted = h - model;
             converged = predicted <= NEAR_MINIMUM * h && rho <= 1e3 * rho0;
             if predicted <= MODEL_STOP * h {
@@ -755,18 +767,12 @@ fn refine_model(
             // cannot model it, its support point there joins the bundle (in place of the
             // oldest cut without weight when the bundle is full) and `rho` doubles; else
             // `rho` grows eight-fold, and four such failures end the descent.
-            let (_, i, s) = (0..k)
-                .map(|i| {
-                    let (v, g) = piece(&ws[i], &trial);
-                    (v, i, g)
-                })
-                .fold((Real::NEG_INFINITY, 0, [0.0; 6]), |a, b| {
-                    if b.0 > a.0 {
-                        b
-                    } else {
-                        a
-                    }
-                });
+            // (The first highest by value, `piece_value` being `piece`'s value to the bit;
+            // then only its support point.)
+            let (_, i) = (0..k)
+                .map(|i| (piece_value(&ws[i], &trial), i))
+                .fold((Real::NEG_INFINITY, 0), |a, b| if b.0 > a.0 { b } else { a });
+            let (_, s) = piece(&ws[i], &trial);
             let slot = if !(near_kink(&ws[i], &trial, h) || near_kink(&ws[i], &u, h)) {
                 None
             } else if k + n_cuts < MODEL_CAP {
