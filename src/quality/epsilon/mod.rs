@@ -769,9 +769,10 @@ fn refine_model(
             // `rho` grows eight-fold, and four such failures end the descent.
             // (The first highest by value, `piece_value` being `piece`'s value to the bit;
             // then only its support point.)
-            let (_, i) = (0..k)
-                .map(|i| (piece_value(&ws[i], &trial), i))
-                .fold((Real::NEG_INFINITY, 0), |a, b| if b.0 > a.0 { b } else { a });
+            let (_, i) = (0..k).map(|i| (piece_value(&ws[i], &trial), i)).fold(
+                (Real::NEG_INFINITY, 0),
+                |a, b| if b.0 > a.0 { b } else { a },
+            );
             let (_, s) = piece(&ws[i], &trial);
             let slot = if !(near_kink(&ws[i], &trial, h) || near_kink(&ws[i], &u, h)) {
                 None
