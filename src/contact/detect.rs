@@ -277,7 +277,7 @@ impl ContactReport {
                 self.penetrations.push(h);
             }
         }
-        // Mostly empty: skip the calls (an evaluation's bookkeeping is a tenth of its time).
+        // Mostly empty: skip the calls (assembling was 3% of a paper PSO run).
         let add = |to: &mut Vec<LinkHit>, from: &[LinkHit]| {
             if !from.is_empty() {
                 to.extend_from_slice(from);

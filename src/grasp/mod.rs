@@ -729,15 +729,18 @@ fn hit_finger(hit: &crate::contact::LinkHit) -> Option<usize> {
 fn smallest_gaps_sum(gaps: &[Real], tol: Real, k: usize) -> Real {
     // The smallest `k` so far, ascending (a hand has few fingers: insertion).
     const K: usize = 16;
+    if k > K {
+        return sum_by_selection(gaps, tol, k);
+    }
     let mut best = [0.0; K];
     let mut n = 0;
     for g in gaps.iter().take(64) {
         let a = g.abs();
-        if a.is_nan() || a <= tol || k == 0 {
+        if a.is_nan() || a <= tol {
             continue;
         }
-        if n == k.min(K) {
-            if a >= best[n - 1] {
+        if n == k {
+            if k == 0 || a >= best[n - 1] {
                 continue;
             }
             n -= 1;
@@ -750,10 +753,7 @@ fn smallest_gaps_sum(gaps: &[Real], tol: Real, k: usize) -> Real {
         best[j] = a;
         n += 1;
     }
-    if k <= K {
-        return best[..n].iter().fold(0.0, |s, a| s + a);
-    }
-    sum_by_selection(gaps, tol, k)
+    best[..n].iter().fold(0.0, |s, a| s + a)
 }
 
 /// [`smallest_gaps_sum`] by repeatedly taking the smallest remaining one.

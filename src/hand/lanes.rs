@@ -434,6 +434,16 @@ mod avx2 {
     fn mul(a: __m256d, b: __m256d) -> __m256d {
         _mm256_mul_pd(a, b)
     }
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn max(a: __m256d, b: __m256d) -> __m256d {
+        _mm256_max_pd(a, b)
+    }
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn min(a: __m256d, b: __m256d) -> __m256d {
+        _mm256_min_pd(a, b)
+    }
 
     /// `super::sin_cos`.
     #[inline]
@@ -522,17 +532,6 @@ mod avx2 {
             out = (ld(&L(ss)), ld(&L(cs)));
         }
         out
-    }
-
-    #[inline]
-    #[target_feature(enable = "avx2")]
-    fn max(a: __m256d, b: __m256d) -> __m256d {
-        _mm256_max_pd(a, b)
-    }
-    #[inline]
-    #[target_feature(enable = "avx2")]
-    fn min(a: __m256d, b: __m256d) -> __m256d {
-        _mm256_min_pd(a, b)
     }
 
     /// `super::probe_far` on the frame `(w, x, y, z, px, py, pz)`.

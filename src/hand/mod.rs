@@ -288,13 +288,12 @@ impl Hand {
     /// assert_eq!(dofs[1], hand.dofs()[1].min);
     /// ```
     pub fn clamp_dofs(&self, dofs: &mut [Real]) -> bool {
-        // `clamp` without its check of the limits (`min <= max` holds by construction),
-        // over the limits' own arrays: selects the compiler vectorises; NaN fails `x >= min`.
+        // `clamp` without its check of the limits (`min <= max` holds by construction), as
+        // selects over the limits' own arrays, the changed bits or-ed together; NaN fails
+        // `x >= min`.
         let [lo, hi] = &self.limits;
         let n = dofs.len().min(lo.len());
         let (dofs, lo, hi) = (&mut dofs[..n], &lo[..n], &hi[..n]);
-        // The changed bits or-ed together (a reduction the compiler vectorises, unlike a
-        // boolean's).
         let mut changed = 0u64;
         for i in 0..n {
             let x = dofs[i];
