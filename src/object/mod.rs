@@ -43,6 +43,10 @@ use std::sync::Arc;
 pub const DEFAULT_DENSITY: Real = 500.0;
 /// Default Coulomb friction coefficient.
 pub const DEFAULT_FRICTION: Real = 0.5;
+/// The margin (m) of the bounding-sphere tests ([`Object::gap_exceeds`], [`Object::probe`]),
+/// far above the rounding of either frame.
+const MARGIN: Real = 1e-12;
+
 /// Names of the built-in objects.
 pub const BUILTIN_OBJECTS: [&str; 4] = ["sphere", "cube", "barrel", "cylinder"];
 
@@ -388,7 +392,6 @@ impl Object {
     /// the gap there). So a caller that skips geometry beyond `max_gap` skips exactly what it
     /// would skip after [`Object::clearance`] and no more. Boxes always answer `false`.
     pub fn gap_exceeds(&self, g: &Geometry, link: &Iso3, max_gap: Real) -> bool {
-        const MARGIN: Real = 1e-12;
         let c = link
             .inverse_transform_point(&Point3::from(self.center_of_mass()))
             .coords;
@@ -415,7 +418,6 @@ impl Object {
     /// assert!(sphere.probe(-1.0).is_none());
     /// ```
     pub fn probe(&self, max_gap: Real) -> Option<crate::hand::Probe> {
-        const MARGIN: Real = 1e-12;
         crate::hand::Probe::new(self.center_of_mass(), self.torque_scale + max_gap + MARGIN)
     }
 

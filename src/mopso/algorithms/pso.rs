@@ -171,9 +171,8 @@ impl Algorithm for Pso {
                 p.v_max * (u - l)
             })
             .collect();
-        // Particle by particle, variable by variable (the generator's order); the inertia
-        // weight multiplies in the usual form only (1 v is v, but the paper's form damps after
-        // the move).
+        // Particle by particle, variable by variable (the generator's order); the usual form
+        // damps the velocity before the pull, the paper's after the move (below).
         let inertia = p.form == PsoForm::Inertia;
         let rows = (s.v.chunks_mut(n.max(1)))
             .zip(s.x.chunks(n.max(1)))
