@@ -197,7 +197,7 @@ fn atan_fdlibm(x: Real) -> Real {
     }
 }
 
-/// `atan2(y, x)` without libm: fdlibm's `e_atan2.c` over [`atan_fdlibm`] (errors below one
+/// `atan2(y, x)` without libm: fdlibm's `e_atan2.c` over its `s_atan.c` (errors below one
 /// ulp and the same bits on every platform); zeros and non-finite arguments go to the
 /// standard library.
 ///

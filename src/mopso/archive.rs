@@ -125,7 +125,7 @@ fn crowding_from_orders(orders: &[Vec<(Real, usize)>], n: usize, out: &mut Vec<R
 }
 
 /// Crowding distance of every point (Deb et al. 2002), as jMetal computes it: for each
-/// objective, sort (stably, from the previous objective's order; see [`stable_orders`]) and
+/// objective, sort (stably, from the previous objective's order; see `stable_orders`) and
 /// add the normalised gap between the two neighbours; boundary points get infinity. Writes
 /// into `out`.
 pub fn crowding_distance(points: &[Solution], out: &mut Vec<Real>) {

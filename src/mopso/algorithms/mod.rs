@@ -152,7 +152,7 @@ impl Swarm {
     }
     /// Evaluate every particle, regenerating an infeasible one and evaluating it again (at
     /// most `attempts` times) from its own generator, seeded from `rng` in particle order
-    /// ([`super::super::evaluate_batch_regenerating`]); returns the extra evaluations.
+    /// ([`crate::mopso::evaluate_batch_regenerating`]); returns the extra evaluations.
     pub fn evaluate_regenerating<P: Problem>(
         &mut self,
         problem: &P,

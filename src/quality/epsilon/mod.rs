@@ -1373,9 +1373,10 @@ const KINK_NEAR: Real = 0.05;
 /// A radius at most this (times the largest wrench of a unit normal force) is zero.
 const ZERO_RADIUS: Real = 1e-12;
 
-/// The Ferrari-Canny radius and its minimising direction: the support function on
-/// [`SAMPLES`] directions, cheap descents from the best [`DESCENTS`], exact polishes of the
-/// best [`POLISHES`] local minima (the function has many close local minima).
+/// The Ferrari-Canny radius and its minimising direction: the support function on 4,096
+/// sampled directions (2,048 for Linf), model descents from the best of them that lie 0.5 rad
+/// apart (40 for L1, 64 for Linf), exact polishes of up to 16 distinct local minima (the
+/// function has many close local minima).
 pub fn epsilon(contacts: &[Contact], ctx: &GraspContext, norm: Norm) -> (Real, V6) {
     let ws: Vec<ContactWrenches> = contacts.iter().map(|c| contact_wrenches(c, ctx)).collect();
     search(&ws, norm, &Search::for_norm(norm))
