@@ -74,11 +74,14 @@
 //! eta-steepest Linf search missed 7-9, by up to 8.4%. Over 1,000 random grasps of another
 //! seed (43), the L1 search without kink cuts missed two values (by 4% and 0.65%) this one
 //! finds, and misses none of its values. One L1 evaluation of the five-contact example
-//! (`eps_timing`) is 2.9 million instructions, about 0.24 ms (0.31 ms without the kink cuts,
-//! 0.36 ms also without the eight-lane sampling, side by side; 4.5 and 10.7 million
+//! (`eps_timing`) is 2.55 million instructions, about 0.21-0.23 ms (0.31 ms without the kink
+//! cuts, 0.36 ms also without the eight-lane sampling, side by side; 4.5 and 10.7 million
 //! instructions for the two earlier searches), Linf 1.6-1.8 ms (0.9-1.2 ms for the
 //! eta-steepest search, with the misses above; the first evaluation of a process also builds
-//! the direction sets).
+//! the direction sets). Moved rigidly at random, the same grasp takes 0.4-0.45 ms on average:
+//! its canonical pose lines its contacts up with the sampled directions' axes, which shortens
+//! the descents, and about one motion in ten ends a descent between two basins (a kink or a
+//! saddle within 1% of the best) that only the convex-concave procedure leaves.
 //! GraspIt's linearised epsilon through Qhull (`quality::linearized`, feature `qhull`) takes several
 //! times as long with 8 edges per cone, and is 4% low.
 //!
@@ -134,8 +137,9 @@ fn piece(w: &ContactWrenches, u: &V6) -> (Real, V6) {
     let mut h = an + w.mu * at;
     let mut g = w.normal;
     if at > 1e-300 {
+        let (c1, c2) = (w.mu * a1 / at, w.mu * a2 / at);
         for k in 0..6 {
-            g[k] += w.mu * (a1 * w.tangent[0][k] + a2 * w.tangent[1][k]) / at;
+            g[k] += c1 * w.tangent[0][k] + c2 * w.tangent[1][k];
         }
     }
     if w.soft {
@@ -230,11 +234,11 @@ fn support_block(ws: &[ContactWrenches], c: &Block, norm: Norm) -> [Real; LANES]
     h
 }
 
-/// [`support_block`] over `blocks`, into `out` (`LANES` values per block).
+/// [`support_block`] over `blocks`, appended to `out` (`LANES` values per block).
 #[inline(always)]
-fn support_blocks_body(ws: &[ContactWrenches], blocks: &[Block], norm: Norm, out: &mut [Real]) {
-    for (c, o) in blocks.iter().zip(out.chunks_exact_mut(LANES)) {
-        o.copy_from_slice(&support_block(ws, c, norm));
+fn support_blocks_body(ws: &[ContactWrenches], blocks: &[Block], norm: Norm, out: &mut Vec<Real>) {
+    for c in blocks {
+        out.extend_from_slice(&support_block(ws, c, norm));
     }
 }
 
@@ -243,19 +247,24 @@ mod wide {
     use super::*;
     /// [`support_blocks_body`] in 512-bit registers.
     #[target_feature(enable = "avx512f")]
-    pub(super) fn avx512(ws: &[ContactWrenches], blocks: &[Block], norm: Norm, out: &mut [Real]) {
+    pub(super) fn avx512(
+        ws: &[ContactWrenches],
+        blocks: &[Block],
+        norm: Norm,
+        out: &mut Vec<Real>,
+    ) {
         support_blocks_body(ws, blocks, norm, out);
     }
     /// [`support_blocks_body`] in 256-bit registers.
     #[target_feature(enable = "avx2")]
-    pub(super) fn avx2(ws: &[ContactWrenches], blocks: &[Block], norm: Norm, out: &mut [Real]) {
+    pub(super) fn avx2(ws: &[ContactWrenches], blocks: &[Block], norm: Norm, out: &mut Vec<Real>) {
         support_blocks_body(ws, blocks, norm, out);
     }
 }
 
-/// [`support`] at every direction of `blocks` (`LANES` values per block into `out`), in the
+/// [`support`] at every direction of `blocks` (`LANES` values per block appended to `out`), in the
 /// widest registers the processor has; the same bits whatever they are.
-fn support_blocks(ws: &[ContactWrenches], blocks: &[Block], norm: Norm, out: &mut [Real]) {
+fn support_blocks(ws: &[ContactWrenches], blocks: &[Block], norm: Norm, out: &mut Vec<Real>) {
     #[cfg(target_arch = "x86_64")]
     {
         if std::arch::is_x86_feature_detected!("avx512f") {
@@ -552,8 +561,8 @@ fn simplex_qp(q: &[[Real; MODEL_CAP]; MODEL_CAP], k: usize, c: &[Real], lam: &mu
         w[0] = 1.0;
         len = 1;
     }
-    let total: Real = w[..len].iter().sum();
-    w[..len].iter_mut().for_each(|v| *v /= total);
+    let total = 1.0 / w[..len].iter().sum::<Real>();
+    w[..len].iter_mut().for_each(|v| *v *= total);
     for _ in 0..20 {
         // The affine minimiser over the corral, dropping points whose weight vanishes.
         for _ in 0..20 {
@@ -612,6 +621,7 @@ fn affine_minimiser<const CAP: usize>(
 ) -> Option<[Real; CAP]> {
     let m = s.len();
     let mut l = [[0.0; CAP]; CAP];
+    let mut inv = [0.0; CAP];
     let scale = (0..m).map(|r| q[s[r]][s[r]]).fold(0.0, Real::max);
     let mut factored = scale > 0.0;
     'chol: for j in 0..m {
@@ -623,14 +633,16 @@ fn affine_minimiser<const CAP: usize>(
             factored = false;
             break 'chol;
         }
-        let d = d.sqrt();
-        l[j][j] = d;
+        // The diagonal's reciprocals: one division a column (divisions were the
+        // factorisation's latency).
+        let r = 1.0 / d.sqrt();
+        inv[j] = r;
         for i in j + 1..m {
             let mut v = q[s[i]][s[j]];
             for k in 0..j {
                 v -= l[i][k] * l[j][k];
             }
-            l[i][j] = v / d;
+            l[i][j] = v * r;
         }
     }
     if factored {
@@ -642,8 +654,8 @@ fn affine_minimiser<const CAP: usize>(
                 vy -= l[i][k] * y[k];
                 vz -= l[i][k] * z[k];
             }
-            y[i] = vy / l[i][i];
-            z[i] = vz / l[i][i];
+            y[i] = vy * inv[i];
+            z[i] = vz * inv[i];
         }
         for i in (0..m).rev() {
             let (mut vy, mut vz) = (y[i], z[i]);
@@ -651,8 +663,8 @@ fn affine_minimiser<const CAP: usize>(
                 vy -= l[k][i] * y[k];
                 vz -= l[k][i] * z[k];
             }
-            y[i] = vy / l[i][i];
-            z[i] = vz / l[i][i];
+            y[i] = vy * inv[i];
+            z[i] = vz * inv[i];
         }
         let (sy, sz): (Real, Real) = (y[..m].iter().sum(), z[..m].iter().sum());
         if sz.abs() > 1e-300 {
@@ -855,9 +867,11 @@ fn set_cut(
 /// The step `d = -sum_i lam_i g_i / rho` of a model descent's dual solution.
 fn model_direction(gs: &[V6], lam: &[Real], rho: Real) -> V6 {
     let mut d = [0.0; 6];
+    let r = -1.0 / rho;
     for (g, l) in gs.iter().zip(lam) {
+        let f = l * r;
         for kk in 0..6 {
-            d[kk] -= l * g[kk] / rho;
+            d[kk] += f * g[kk];
         }
     }
     d
@@ -1479,7 +1493,8 @@ pub(crate) fn search(ws: &[ContactWrenches], norm: Norm, p: &Search) -> (Real, V
             }
         }
     };
-    let mut values = vec![0.0; blocks.len() * LANES];
+    // Filled by appending (not zeroed first: 32 KiB).
+    let mut values = Vec::with_capacity(blocks.len() * LANES);
     support_blocks(ws, blocks, norm, &mut values);
     let values = &values[..dirs.len()];
     let spread = p.spread;
@@ -1786,9 +1801,9 @@ mod tests {
                     .map(|_| std::array::from_fn(|_| 2.0 * rnd() - 1.0))
                     .collect();
                 let blocks = blocks_of(&u);
-                let mut h = vec![0.0; blocks.len() * LANES];
+                let mut h = Vec::new();
                 support_blocks(&ws, &blocks, norm, &mut h);
-                let mut plain = vec![0.0; blocks.len() * LANES];
+                let mut plain = Vec::new();
                 support_blocks_body(&ws, &blocks, norm, &mut plain);
                 for l in 0..u.len() {
                     assert_eq!(h[l].to_bits(), support(&ws, &u[l], norm).to_bits());
