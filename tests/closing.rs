@@ -198,7 +198,9 @@ fn per_finger_reports_assemble_into_the_whole_hands() {
             let mut far = vec![0u64; all.len()];
             let probe = obj.probe(opts.tolerance);
             hand.forward_fingers_probed(&all, &dofs, &mut frames, probe, &mut far);
-            skipped += far.iter().map(|f| f.count_ones() as usize).sum::<usize>();
+            skipped += (far.iter())
+                .map(|f| (f & !graspswarm::hand::MEASURED).count_ones() as usize)
+                .sum::<usize>();
             detect_fingers_into(&hand, &frames, &obj, &opts, (&all, &far), &mut fingers);
             assembled.assemble(&fingers, &palm, &palm_touch);
             assert_eq!(assembled, whole, "{name}");

@@ -155,7 +155,8 @@ fn detect_tip(
 
 /// The links of finger `fi` (whose pad has gap `gap`): penetrations and touches pushed in
 /// joint order. Bit `k` of `far` set: the link after joint `k` is known to be beyond the
-/// tolerance (its geometry is not tested).
+/// tolerance (its geometry is not tested); with [`crate::hand::MEASURED`], a clear bit of a
+/// measurable link means it is within the object's bounding sphere.
 fn detect_links(
     hand: &Hand,
     frames: &HandFrames,
@@ -169,13 +170,22 @@ fn detect_links(
     let finger = &hand.fingers()[fi];
     let tip = frames.fingertips()[fi];
     let tip_touch = gap.abs() <= tol;
+    let measured = far & crate::hand::MEASURED != 0;
     for (k, joint) in finger.joints.iter().enumerate() {
-        if k < 64 && far & (1 << k) != 0 {
+        if k < 63 && far & (1 << k) != 0 {
             continue;
         }
         let frame = &frames.links()[finger.first_joint() + k];
+        // A link the lanes measured within the probe (the object's bounding sphere) needs
+        // no second bounding-sphere test: only a mesh's distance grid can still rule it out.
+        let near = measured && crate::hand::measurable(&joint.geometry);
         for g in &joint.geometry {
-            if object.gap_exceeds(g, frame, tol) {
+            let beyond = if near {
+                object.grid_exceeds(g, frame, tol)
+            } else {
+                object.gap_exceeds(g, frame, tol)
+            };
+            if beyond {
                 continue;
             }
             let c = object.clearance(g, frame, tol);

@@ -239,6 +239,19 @@ fn sin_cos(x: L) -> (L, L) {
     out
 }
 
+/// Set in a finger's word of [`Hand::forward_fingers_probed`]'s `far` when the lanes measured
+/// the finger's links against the probe (bit 63: no finger has that many joints).
+pub const MEASURED: u64 = 1 << 63;
+
+/// Whether the lanes measure a link of this geometry against a probe: exactly one ball or
+/// capsule (the geometry the lanes hold as a core segment and a radius).
+pub fn measurable(geometry: &[Geometry]) -> bool {
+    matches!(
+        geometry,
+        [Geometry::Capsule { .. }] | [Geometry::Sphere { .. }]
+    )
+}
+
 /// A ball the fingers' link geometry is measured against as the lanes pose it
 /// ([`Hand::forward_fingers_probed`]): a link whose one ball or capsule lies farther than
 /// `radius` from `center` (the distance from `center` to its core segment, less its radius,
@@ -660,6 +673,8 @@ impl Hand {
     /// probe's radius from its centre ([`Probe`]). Fingers posed one at a time, and links
     /// with other geometry, report none (0 bits), so a caller tests those itself; a bit set
     /// is certain up to rounding (the squared distances of the lanes, some 1e-16 relative).
+    /// A finger the lanes measured also has [`MEASURED`] set: its [`measurable`] links
+    /// whose bits are clear were found within the probe (up to the same rounding).
     pub fn forward_fingers_probed(
         &self,
         changed: &[bool],
@@ -716,6 +731,9 @@ impl Hand {
                     let f = &self.fingers[fi + l];
                     let last = &out.links[f.first_joint + f.joints.len() - 1];
                     out.tips[fi + l] = super::kinematics::tip_frame(f, last);
+                    if probe.is_some() {
+                        far[fi + l] |= MEASURED;
+                    }
                 }
             }
             fi += g.fingers;
@@ -855,7 +873,7 @@ mod tests {
                 let alone = bits.count_ones() < 2;
                 for fi in (0..5).filter(|&fi| mask[fi]) {
                     let lanes = fi < 4 && !alone;
-                    let want_far = if lanes { far_plain[fi] } else { 0 };
+                    let want_far = if lanes { far_plain[fi] | MEASURED } else { 0 };
                     assert_eq!(far[fi], want_far, "trial {trial}, finger {fi}");
                     let probe = probe.unwrap_or_else(|| unreachable!());
                     let f = &hand.fingers[fi];

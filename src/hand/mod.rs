@@ -28,7 +28,7 @@ pub use file::{
     OriginDesc, PalmDesc,
 };
 pub use kinematics::{HandFrames, TipFrame};
-pub use lanes::Probe;
+pub use lanes::{measurable, Probe, MEASURED};
 
 use crate::error::{Error, Result};
 use crate::math::{Iso3, Real, UnitVec3, Vec3};

@@ -404,6 +404,13 @@ impl Object {
             return true;
         }
         // A mesh's distance grid bounds far tighter than its bounding sphere.
+        self.grid_exceeds(g, link, max_gap)
+    }
+
+    /// [`Object::gap_exceeds`] without its bounding-sphere test, for geometry already known
+    /// to be within the object's bounding sphere: true only for a mesh whose distance grid
+    /// puts the geometry more than `max_gap` from the surface.
+    pub fn grid_exceeds(&self, g: &Geometry, link: &Iso3, max_gap: Real) -> bool {
         self.mesh_bound(g, link).is_some_and(|b| b > max_gap)
     }
 
