@@ -36,8 +36,8 @@ fn main() {
         };
         println!("epsilon {norm:?}: {:.9} (ray along the minimiser {:.9}), {us:.0} us per evaluation{target}", r.0, ray);
     }
-    // The same grasp moved rigidly (epsilon is invariant): the canonical pose above lines the
-    // contacts up with the sampled directions' axes, which favours the search.
+    // The same grasp moved rigidly (epsilon is invariant): the sampled directions are fixed in
+    // the world, so the search's path, and its time, depend on the pose.
     let mut seed: u64 = 5;
     let mut rnd = move || {
         seed = seed

@@ -40,6 +40,13 @@
 //!   than 1% above the best are not polished either: their polish found the stationary point
 //!   again (the saddle above) or a basin other descents hold (a test checks that the
 //!   convex-concave procedure from each such end reaches no value below the best minimum).
+//!   A saddle within 1% is left along the valley direction of most negative curvature (the
+//!   Lagrangian's curvature matrix's lowest eigenvector; `escape`): a step of 0.1 rad to each
+//!   side and a model descent from there; where both join known basins the saddle is done,
+//!   else the lower new end is polished in its place. Moved rigidly, the five-contact example
+//!   has such a saddle 3.6e-4 above its minimum, between its two lowest minima, in about one
+//!   motion in ten; the convex-concave procedure that polished it (Clarabel SOCPs) took 44% of
+//!   the moved grasp's mean time.
 //! - Linf descends by the same kind of model, `sum_i max(0, h_i + g_i . d) + rho/2 |d|^2`,
 //!   whose dual is a quadratic programme on the box `[0, 1]^k` (projected coordinate descent;
 //!   `refine_model_linf`), and every end is polished. The eta-steepest descent it replaces (10
@@ -78,10 +85,9 @@
 //! cuts, 0.36 ms also without the eight-lane sampling, side by side; 4.5 and 10.7 million
 //! instructions for the two earlier searches), Linf 1.6-1.8 ms (0.9-1.2 ms for the
 //! eta-steepest search, with the misses above; the first evaluation of a process also builds
-//! the direction sets). Moved rigidly at random, the same grasp takes 0.4-0.45 ms on average:
-//! its canonical pose lines its contacts up with the sampled directions' axes, which shortens
-//! the descents, and about one motion in ten ends a descent between two basins (a kink or a
-//! saddle within 1% of the best) that only the convex-concave procedure leaves.
+//! the direction sets). Moved rigidly at random, the same grasp takes 2.52 million
+//! instructions on average (4.49 million, 0.4-0.45 ms, when its saddle was polished by the
+//! convex-concave procedure).
 //! GraspIt's linearised epsilon through Qhull (`quality::linearized`, feature `qhull`) takes several
 //! times as long with 8 edges per cone, and is 4% low.
 //!
@@ -821,12 +827,47 @@ fn refine_model(
         .any(|w| piece_value(w, &u) >= h * (1.0 - 1e-3) && near_kink(w, &u, h));
     let end = if !converged {
         End::Stopped
-    } else if !at_kink && n_cuts == 0 && curves_up(ws, &u, h, &gs[..k], &lam[..k]) {
+    } else if at_kink || n_cuts > 0 {
+        End::Stationary
+    } else if curves_up(ws, &u, h, &gs[..k], &lam[..k]) {
         End::Near
     } else {
-        End::Stationary
+        saddle_direction(ws, &u, h, &gs[..k], &lam[..k]).map_or(End::Stationary, End::Saddle)
     };
     (h, u, end)
+}
+
+/// From a saddle end `(u, h)` of an L1 model descent, along its valley direction `d` of most
+/// negative curvature: on each side, a step of [`SADDLE_STEP`] and a model descent from there
+/// that joins the basins of `known`. `None` when both sides join known basins; else the lower
+/// end of a side that does not, where it is below the saddle (else the saddle, as first-order
+/// stationary). (The step is not required to lower the value: the pieces
+/// fall together only along a curve, which the descent finds; on the five-contact example's
+/// saddle between its two lowest minima, no step of 0.025-0.1 rad along the straight
+/// direction is lower.)
+fn escape(
+    ws: &[ContactWrenches],
+    (u, h): (&V6, Real),
+    d: &V6,
+    steps: usize,
+    known: &[(Real, V6)],
+) -> Option<(Real, V6, End)> {
+    let mut lowest: Option<(Real, V6, End)> = None;
+    let mut joined = 0;
+    for sign in [1.0, -1.0] {
+        let mut v: V6 = std::array::from_fn(|k| u[k] + sign * SADDLE_STEP * d[k]);
+        normalise(&mut v);
+        let end = refine_model(ws, v, steps, known);
+        if end.2 == End::Joined {
+            joined += 1;
+        } else if lowest.is_none_or(|l| end.0 < l.0) {
+            lowest = Some(end);
+        }
+    }
+    // `None` when both sides joined; a side that ends no lower than the saddle leaves it to
+    // the usual polish.
+    debug_assert!(joined == 2 || lowest.is_some());
+    lowest.map(|l| if l.0 < h { l } else { (h, *u, End::Stationary) })
 }
 
 /// Whether a piece's tangential (or torsional) part at `u` is within [`KINK_NEAR`] of the
@@ -886,6 +927,42 @@ fn model_direction(gs: &[V6], lam: &[Real], rho: Real) -> V6 {
 /// their gradients' hull holding the origin can still descend along their valley, where the
 /// model's first-order pieces see no decrease.
 fn curves_up(ws: &[ContactWrenches], u: &V6, h: Real, g: &[V6], lam: &[Real]) -> bool {
+    let Some((valley, mut c)) = valley_curvature(ws, u, h, g, lam) else {
+        return false;
+    };
+    let m = valley.len();
+    // Cholesky: positive definite (after the 1e-6 h shift) or not.
+    for j in 0..m {
+        let mut d = c[j][j];
+        for k in 0..j {
+            d -= c[j][k] * c[j][k];
+        }
+        if d <= 0.0 {
+            return false;
+        }
+        let d = d.sqrt();
+        c[j][j] = d;
+        for i in j + 1..m {
+            let mut v = c[i][j];
+            for k in 0..j {
+                v -= c[i][k] * c[j][k];
+            }
+            c[i][j] = v / d;
+        }
+    }
+    true
+}
+
+/// [`curves_up`]'s valley (an orthonormal basis of the directions orthogonal to `u` that
+/// keep the active pieces equal to first order) and the Lagrangian's curvature on it, shifted
+/// by `1e-6 h`; `None` where an active piece sits exactly at its kink.
+fn valley_curvature(
+    ws: &[ContactWrenches],
+    u: &V6,
+    h: Real,
+    g: &[V6],
+    lam: &[Real],
+) -> Option<(Vec<V6>, [[Real; 6]; 6])> {
     let active: Vec<usize> = (0..g.len()).filter(|&i| lam[i] > 1e-9).collect();
     // An orthonormal basis of the constraints (u and the active gradients' differences), then
     // of its complement, by Gram-Schmidt.
@@ -915,11 +992,8 @@ fn curves_up(ws: &[ContactWrenches], u: &V6, h: Real, g: &[V6], lam: &[Real]) ->
         v[e] = 1.0;
         add(v, &mut basis);
     }
-    let valley = &basis[constraints..];
+    let valley = basis.split_off(constraints);
     let m = valley.len();
-    if m == 0 {
-        return true;
-    }
     let mut c = [[0.0; 6]; 6];
     for a in 0..m {
         c[a][a] = -h + 1e-6 * h;
@@ -929,7 +1003,7 @@ fn curves_up(ws: &[ContactWrenches], u: &V6, h: Real, g: &[V6], lam: &[Real]) ->
         let (a1, a2) = (dot(u, &w.tangent[0]), dot(u, &w.tangent[1]));
         let at = (a1 * a1 + a2 * a2).sqrt();
         if at <= 1e-300 {
-            return false;
+            return None;
         }
         let q: V6 = std::array::from_fn(|k| (-a2 * w.tangent[0][k] + a1 * w.tangent[1][k]) / at);
         let kappa = lam[i] * w.mu / at;
@@ -940,26 +1014,34 @@ fn curves_up(ws: &[ContactWrenches], u: &V6, h: Real, g: &[V6], lam: &[Real]) ->
             }
         }
     }
-    // Cholesky: positive definite (after the 1e-6 h shift) or not.
-    for j in 0..m {
-        let mut d = c[j][j];
-        for k in 0..j {
-            d -= c[j][k] * c[j][k];
-        }
-        if d <= 0.0 {
-            return false;
-        }
-        let d = d.sqrt();
-        c[j][j] = d;
-        for i in j + 1..m {
-            let mut v = c[i][j];
-            for k in 0..j {
-                v -= c[i][k] * c[j][k];
-            }
-            c[i][j] = v / d;
+    Some((valley, c))
+}
+
+/// At a saddle end of a model descent ([`curves_up`] false with no kink), the valley
+/// direction of the most negative curvature (unit, orthogonal to `u`): along it the active
+/// pieces stay equal to first order and fall to second order.
+fn saddle_direction(ws: &[ContactWrenches], u: &V6, h: Real, g: &[V6], lam: &[Real]) -> Option<V6> {
+    let (valley, c) = valley_curvature(ws, u, h, g, lam)?;
+    let m = valley.len();
+    if m == 0 {
+        return None;
+    }
+    let e = nalgebra::DMatrix::from_fn(m, m, |a, b| c[a][b]).symmetric_eigen();
+    let (j, &lowest) = e
+        .eigenvalues
+        .iter()
+        .enumerate()
+        .min_by(|a, b| a.1.total_cmp(b.1))?;
+    if lowest.is_nan() || lowest >= 0.0 {
+        return None;
+    }
+    let mut d = [0.0; 6];
+    for (a, v) in valley.iter().enumerate() {
+        for k in 0..6 {
+            d[k] += e.eigenvectors[(a, j)] * v[k];
         }
     }
-    true
+    (normalise(&mut d) > 0.0).then_some(d)
 }
 
 /// The pieces of a model descent at `u`: values, gradients projected on the sphere's tangent
@@ -1081,7 +1163,7 @@ fn refine_model_linf(ws: &[ContactWrenches], mut u: V6, steps: usize) -> (Real, 
 }
 
 /// How a model descent ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 enum End {
     /// Near its basin's minimum (see [`refine_model`]).
     Near,
@@ -1090,9 +1172,12 @@ enum End {
     /// Within [`SAME_BASIN`] of a known near-minimum end, and no lower: in its basin.
     Joined,
     /// First-order stationary but not known to be a minimum: at a cone's kink (or with kink
-    /// cuts), or not curving up along the active pieces' valley (a saddle, or a point of a flat
-    /// valley's floor).
+    /// cuts), or not curving up along the active pieces' valley (a point of a flat valley's
+    /// floor).
     Stationary,
+    /// First-order stationary with negative curvature along the active pieces' valley: a
+    /// saddle, and the valley direction that curves down most.
+    Saddle(V6),
 }
 
 /// [`polish_steps`] run to convergence (60 steps at most): the tests' independent check of a
@@ -1384,6 +1469,9 @@ const MODEL_STOP: Real = 1e-5;
 /// An active piece whose tangential (or torsional) part is below this fraction of the value is
 /// near its cone's kink.
 const KINK_NEAR: Real = 0.05;
+/// The step (radians) from a saddle along its valley's most negative curvature before the
+/// model descents that leave it ([`escape`]).
+const SADDLE_STEP: Real = 0.1;
 /// A radius at most this (times the largest wrench of a unit normal force) is zero.
 const ZERO_RADIUS: Real = 1e-12;
 
@@ -1572,8 +1660,7 @@ pub(crate) fn search(ws: &[ContactWrenches], norm: Norm, p: &Search) -> (Real, V
         // one that joined such an end's basin is polished with it. A first-order stationary
         // end that is not known to be a minimum (at a kink or on a saddle) well above the best
         // leads into basins other descents hold.
-        let converged = end == End::Near;
-        let stationary = matches!(end, End::Near | End::Stationary);
+        let stationary = matches!(end, End::Near | End::Stationary | End::Saddle(_));
         if end == End::Joined || (stationary && h > best.0 * (1.0 + CONVERGED_MARGIN)) {
             continue;
         }
@@ -1597,6 +1684,21 @@ pub(crate) fn search(ws: &[ContactWrenches], norm: Norm, p: &Search) -> (Real, V
         {
             continue;
         }
+        // A saddle is left along its valley's most negative curvature, on both sides, by model
+        // descents: where both join known basins no lower, it leads nowhere new (its
+        // convex-concave polish reached those minima again); else the lower new end is
+        // polished in its place.
+        let (h, u, end) = match end {
+            End::Saddle(d) => {
+                let known: Vec<(Real, V6)> = near.iter().chain(&minima).copied().collect();
+                match escape(ws, (&u, h), &d, p.steps, &known) {
+                    Some(e) => e,
+                    None => continue,
+                }
+            }
+            _ => (h, u, end),
+        };
+        let converged = end == End::Near;
         polished.push(h);
         // Newton's method; failing that, a pair direction near the descent's end and no
         // higher (the face the descent was heading for); only then the slow polish.
@@ -1922,7 +2024,7 @@ mod tests {
             for &i in &chosen {
                 let (h, u, end) = refine_model(&ws, dirs[i], L1_STEPS, &[]);
                 assert!(h <= scored.iter().find(|s| s.1 == i).unwrap().0, "rose");
-                if end == End::Stationary {
+                if matches!(end, End::Stationary | End::Saddle(_)) {
                     stationary.push((h, u, end));
                 }
                 if end != End::Near {
@@ -1956,6 +2058,72 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// Moved rigidly, the five-contact example's descents sometimes end on a saddle where all
+    /// five pieces are equal, 3.6e-4 above the minimum and 0.13 rad from its two lowest
+    /// minima. Such an end is a saddle indeed: from a step along its direction of most negative
+    /// curvature, on each side, a plain model descent (joining nothing) falls below it, toward
+    /// those minima; and the search, leaving the saddle that way instead of polishing it, finds
+    /// the grasp's minimum.
+    #[test]
+    fn a_saddle_end_is_left_along_its_negative_curvature() {
+        let cs = grasp(5, 0.3, 0.5);
+        let canonical = GraspContext::new(Vec3::zeros(), 0.03);
+        let (minimum, _) = epsilon(&cs, &canonical, Norm::L1);
+        let dirs = crate::quality::ball_directions(SAMPLES);
+        let mut seed: u64 = 5;
+        let mut rnd = move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut saddles = 0;
+        for _ in 0..24 {
+            let iso = Iso3::from_parts(
+                na::Translation3::new(rnd() - 0.5, rnd() - 0.5, rnd() - 0.5),
+                rpy(6.0 * rnd() - 3.0, 3.0 * rnd() - 1.5, 6.0 * rnd() - 3.0),
+            );
+            let ctx = GraspContext::new(iso.translation.vector, 0.03);
+            let moved: Vec<Contact> = cs.iter().map(|c| c.moved(&iso)).collect();
+            let ws: Vec<ContactWrenches> =
+                moved.iter().map(|c| contact_wrenches(c, &ctx)).collect();
+            let mut scored: Vec<(Real, usize)> = (dirs.iter().enumerate())
+                .map(|(i, u)| (support(&ws, u, Norm::L1), i))
+                .collect();
+            scored.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let mut chosen: Vec<usize> = Vec::new();
+            for &(_, i) in &scored {
+                if chosen.len() < L1_DESCENTS
+                    && (chosen.iter()).all(|&j| dot(&dirs[i], &dirs[j]) < L1_SPREAD.cos())
+                {
+                    chosen.push(i);
+                }
+            }
+            for &i in &chosen {
+                let (h, u, end) = refine_model(&ws, dirs[i], L1_STEPS, &[]);
+                let End::Saddle(d) = end else {
+                    continue;
+                };
+                if h > minimum * (1.0 + CONVERGED_MARGIN) {
+                    continue;
+                }
+                saddles += 1;
+                assert!((dot(&d, &d) - 1.0).abs() < 1e-12 && dot(&d, &u).abs() < 1e-9);
+                assert!(h > minimum * (1.0 + 1e-6), "{h} at the minimum {minimum}");
+                for sign in [1.0, -1.0] {
+                    let mut v: V6 = std::array::from_fn(|k| u[k] + sign * SADDLE_STEP * d[k]);
+                    normalise(&mut v);
+                    let (e, _, _) = refine_model(&ws, v, L1_STEPS, &[]);
+                    assert!(e < h * (1.0 - 1e-5), "side {sign}: {h} -> {e}");
+                    assert!(e >= minimum * (1.0 - 1e-9), "side {sign}: {e} < {minimum}");
+                }
+            }
+            let (e, _) = epsilon(&moved, &ctx, Norm::L1);
+            assert!((e - minimum).abs() <= 1e-9 * minimum, "{e} vs {minimum}");
+        }
+        assert!(saddles >= 2, "{saddles} saddles");
     }
 }
 
