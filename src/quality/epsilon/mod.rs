@@ -22,7 +22,7 @@
 //!
 //! - L1 descends by a proximal cutting-plane model of every piece (`refine_model`: the step
 //!   minimises `max_i (h_i + g_i . d) + rho/2 |d|^2` over the tangent space, a quadratic
-//!   programme on the simplex in its dual; 30 steps at most, stopping when the model predicts
+//!   programme on the simplex in its dual; 45 steps at most, stopping when the model predicts
 //!   less than 1e-5 of a decrease), which converges to the basin's minimum: from the
 //!   five-contact example's 128 best samples it ends in 13 places, where 10 steps of the
 //!   eta-steepest descent below ended in 91. An end is taken to be at its basin's minimum when
@@ -1454,7 +1454,13 @@ const SAME_BASIN: Real = 0.05;
 /// L1 samples miss a narrow basin on one of 600 random grasps).
 const L1_DESCENTS: usize = 40;
 const L1_SPREAD: Real = 0.5;
-const L1_STEPS: usize = 30;
+/// Steps of an L1 model descent: in narrow valleys it converges linearly (a flat
+/// five-contact grasp, tilt 0.1 and mu 0.8, has descents still falling after 30 steps, whose
+/// ends the convex-concave procedure then polished: 8.9 million instructions an evaluation,
+/// 4.8 million with 45 steps; 600 random grasps, 10% fewer).
+const L1_STEPS: usize = 45;
+/// Steps of a Linf model descent.
+const LINF_STEPS: usize = 30;
 const L1_SAMPLES: usize = 4096;
 const LINF_SAMPLES: usize = 2048;
 const LINF_DESCENTS: usize = 64;
@@ -1517,7 +1523,7 @@ impl Search {
         descents: LINF_DESCENTS,
         spread: L1_SPREAD,
         samples: LINF_SAMPLES,
-        steps: L1_STEPS,
+        steps: LINF_STEPS,
         ..Search::DEFAULT
     };
     pub(crate) fn for_norm(norm: Norm) -> Search {
