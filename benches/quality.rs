@@ -1,8 +1,8 @@
 //! Criterion benches for the quality metrics' speed targets: stability for 5 contacts
 //! (<= 200 ns), mngf with one task wrench (<= 100 us) and with gravity6 (<= 300 us), the exact
-//! epsilon-l1 (<= 200 us, not met: about 0.5 ms), on five hard contacts spread
-//! over a sphere; the planner's task-cone distance (the graded violation of grasps that cannot
-//! resist their task wrenches).
+//! epsilon-l1 (<= 200 us, not met: 0.22 ms, and 0.25 ms on average over 16 rigid motions of
+//! the grasp), on five hard contacts spread over a sphere; the planner's task-cone distance
+//! (the graded violation of grasps that cannot resist their task wrenches).
 
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
@@ -31,6 +31,26 @@ fn benches(c: &mut Criterion) {
     });
     c.bench_function("epsilon_l1/5_hard_contacts", |b| {
         b.iter(|| Epsilon(Norm::L1).evaluate(black_box(&contacts), &ctx))
+    });
+    // The same grasp in 16 rigid motions (the value is invariant; the search's sampled
+    // directions are fixed in the world, so its path depends on the pose): 16 evaluations.
+    let moved: Vec<(Vec<_>, GraspContext)> = (0..16)
+        .map(|i| {
+            let a = 0.4 * i as f64;
+            let iso = graspswarm::math::Iso3::from_parts(
+                nalgebra::Translation3::new(0.1 * a.sin(), -0.05 * a, 0.02),
+                graspswarm::math::rpy(a, 0.7 * a.cos(), 1.3 * a),
+            );
+            let c = GraspContext::new(iso.translation.vector, 0.025);
+            (contacts.iter().map(|k| k.moved(&iso)).collect(), c)
+        })
+        .collect();
+    c.bench_function("epsilon_l1/5_hard_contacts_16_motions", |b| {
+        b.iter(|| {
+            for (cs, c) in &moved {
+                black_box(Epsilon(Norm::L1).evaluate(black_box(cs), c));
+            }
+        })
     });
     // The planner's grading of grasps that cannot resist their tasks: six cone distances.
     let one_side: Vec<_> = contacts
