@@ -616,9 +616,68 @@ fn simplex_qp(q: &[[Real; MODEL_CAP]; MODEL_CAP], k: usize, c: &[Real], lam: &mu
     }
 }
 
+/// The minimiser of `1/2 l' A l - b' l` subject to `sum l = 1`: `l = y + nu z` with
+/// `A y = b`, `A z = 1` and `nu` from the sum, by a Cholesky factorisation of `A`; `None`
+/// where `A` is not positive definite (a pivot at most `1e-10` of its largest diagonal entry)
+/// or the sum of `z` vanishes.
+fn cholesky_minimiser<const M: usize>(a: &[[Real; M]; M], b: &[Real; M]) -> Option<[Real; M]> {
+    let mut l = [[0.0; M]; M];
+    let mut inv = [0.0; M];
+    let scale = (0..M).map(|r| a[r][r]).fold(0.0, Real::max);
+    if scale.is_nan() || scale <= 0.0 {
+        return None;
+    }
+    for j in 0..M {
+        let mut d = a[j][j];
+        for k in 0..j {
+            d -= l[j][k] * l[j][k];
+        }
+        if d <= 1e-10 * scale {
+            return None;
+        }
+        // The diagonal's reciprocals: one division a column (divisions were the
+        // factorisation's latency).
+        let r = 1.0 / d.sqrt();
+        inv[j] = r;
+        for i in j + 1..M {
+            let mut v = a[i][j];
+            for k in 0..j {
+                v -= l[i][k] * l[j][k];
+            }
+            l[i][j] = v * r;
+        }
+    }
+    // Forward then back substitution for both right-hand sides at once.
+    let (mut y, mut z) = ([0.0; M], [0.0; M]);
+    for i in 0..M {
+        let (mut vy, mut vz) = (b[i], 1.0);
+        for k in 0..i {
+            vy -= l[i][k] * y[k];
+            vz -= l[i][k] * z[k];
+        }
+        y[i] = vy * inv[i];
+        z[i] = vz * inv[i];
+    }
+    for i in (0..M).rev() {
+        let (mut vy, mut vz) = (y[i], z[i]);
+        for k in i + 1..M {
+            vy -= l[k][i] * y[k];
+            vz -= l[k][i] * z[k];
+        }
+        y[i] = vy * inv[i];
+        z[i] = vz * inv[i];
+    }
+    let (sy, sz): (Real, Real) = (y.iter().sum(), z.iter().sum());
+    if sz.abs() <= 1e-300 {
+        return None;
+    }
+    let nu = (1.0 - sy) / sz;
+    Some(std::array::from_fn(|i| y[i] + nu * z[i]))
+}
+
 /// The minimiser of `1/2 l' Q l + c' l` subject to `sum l = 1` over the corral `s` (no sign
 /// constraint): `l = y + nu z` with `Q y = -c`, `Q z = 1` and `nu` from the sum, by a Cholesky
-/// factorisation of the corral's Gram matrix; where that is singular (affinely dependent
+/// factorisation of the corral's Gram matrix ([`cholesky_minimiser`]); where that is singular (affinely dependent
 /// gradients), the bordered system by Gaussian elimination. `None` where both are singular.
 fn affine_minimiser<const CAP: usize>(
     q: &[[Real; MODEL_CAP]; MODEL_CAP],
@@ -626,62 +685,34 @@ fn affine_minimiser<const CAP: usize>(
     c: &[Real],
 ) -> Option<[Real; CAP]> {
     let m = s.len();
-    let mut l = [[0.0; CAP]; CAP];
-    let mut inv = [0.0; CAP];
-    let scale = (0..m).map(|r| q[s[r]][s[r]]).fold(0.0, Real::max);
-    let mut factored = scale > 0.0;
-    'chol: for j in 0..m {
-        let mut d = q[s[j]][s[j]];
-        for k in 0..j {
-            d -= l[j][k] * l[j][k];
-        }
-        if d <= 1e-10 * scale {
-            factored = false;
-            break 'chol;
-        }
-        // The diagonal's reciprocals: one division a column (divisions were the
-        // factorisation's latency).
-        let r = 1.0 / d.sqrt();
-        inv[j] = r;
-        for i in j + 1..m {
-            let mut v = q[s[i]][s[j]];
-            for k in 0..j {
-                v -= l[i][k] * l[j][k];
-            }
-            l[i][j] = v * r;
-        }
+    // The corral's rows gathered, and factorised at their size (loops the compiler unrolls:
+    // the indirect, variable-length loops were most of a model descent's time).
+    fn at<const M: usize, const CAP: usize>(
+        q: &[[Real; MODEL_CAP]; MODEL_CAP],
+        s: &[usize],
+        c: &[Real],
+    ) -> Option<[Real; CAP]> {
+        let a: [[Real; M]; M] = std::array::from_fn(|i| std::array::from_fn(|j| q[s[i]][s[j]]));
+        let b: [Real; M] = std::array::from_fn(|i| -c[s[i]]);
+        let l = cholesky_minimiser(&a, &b)?;
+        let mut out = [0.0; CAP];
+        out[..M].copy_from_slice(&l);
+        Some(out)
     }
-    if factored {
-        // Forward then back substitution for both right-hand sides at once.
-        let (mut y, mut z) = ([0.0; CAP], [0.0; CAP]);
-        for i in 0..m {
-            let (mut vy, mut vz) = (-c[s[i]], 1.0);
-            for k in 0..i {
-                vy -= l[i][k] * y[k];
-                vz -= l[i][k] * z[k];
-            }
-            y[i] = vy * inv[i];
-            z[i] = vz * inv[i];
-        }
-        for i in (0..m).rev() {
-            let (mut vy, mut vz) = (y[i], z[i]);
-            for k in i + 1..m {
-                vy -= l[k][i] * y[k];
-                vz -= l[k][i] * z[k];
-            }
-            y[i] = vy * inv[i];
-            z[i] = vz * inv[i];
-        }
-        let (sy, sz): (Real, Real) = (y[..m].iter().sum(), z[..m].iter().sum());
-        if sz.abs() > 1e-300 {
-            let nu = (1.0 - sy) / sz;
-            let mut out = [0.0; CAP];
-            for i in 0..m {
-                out[i] = y[i] + nu * z[i];
-            }
-            return Some(out);
-        }
+    let factored = match m {
+        1 => at::<1, CAP>(q, s, c),
+        2 => at::<2, CAP>(q, s, c),
+        3 => at::<3, CAP>(q, s, c),
+        4 => at::<4, CAP>(q, s, c),
+        5 => at::<5, CAP>(q, s, c),
+        6 => at::<6, CAP>(q, s, c),
+        7 => at::<7, CAP>(q, s, c),
+        _ => None,
+    };
+    if factored.is_some() {
+        return factored;
     }
+    // Singular (affinely dependent gradients): the bordered system.
     let mut a = [[0.0; CAP]; CAP];
     let mut rhs = [0.0; CAP];
     for r in 0..m {
@@ -2255,6 +2286,38 @@ mod mnp_tests {
         // Both singular: the same gradient twice.
         (q[0][0], q[0][1], q[1][0], q[1][1]) = (1.0, 1.0, 1.0, 1.0);
         assert!(affine_minimiser::<8>(&q, &[0, 1], &[0.0, 0.0]).is_none());
+    }
+
+    /// Corrals of every size the factorisation is specialised for (1 to 7 of 12 gradients in
+    /// 6-D, so from 7 on the Gram matrix is singular and the bordered system answers): the
+    /// minimiser sums to one and meets the optimality condition, every entry of `Q l + c`
+    /// equal.
+    #[test]
+    fn affine_minimisers_of_every_corral_size_are_optimal() {
+        let mut rnd = super::sweep_tests::lcg(29);
+        for trial in 0..200 {
+            let g: Vec<V6> = (0..12)
+                .map(|_| std::array::from_fn(|_| 2.0 * rnd() - 1.0))
+                .collect();
+            let mut q = [[0.0; MODEL_CAP]; MODEL_CAP];
+            for i in 0..12 {
+                for j in 0..12 {
+                    q[i][j] = dot(&g[i], &g[j]);
+                }
+            }
+            let c: Vec<Real> = (0..12).map(|_| rnd() - 0.5).collect();
+            let m = 1 + trial % 7;
+            let s: Vec<usize> = (0..m).map(|i| (5 * i + trial) % 12).collect();
+            let l = affine_minimiser::<8>(&q, &s, &c).unwrap();
+            assert!((l[..m].iter().sum::<Real>() - 1.0).abs() < 1e-9, "{trial}");
+            let grad: Vec<Real> = (0..m)
+                .map(|a| (0..m).map(|b| q[s[a]][s[b]] * l[b]).sum::<Real>() + c[s[a]])
+                .collect();
+            let spread = grad
+                .iter()
+                .fold(0.0, |x: Real, v| x.max((v - grad[0]).abs()));
+            assert!(spread < 1e-8, "trial {trial}, size {m}: {grad:?}");
+        }
     }
 }
 
