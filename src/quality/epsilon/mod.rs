@@ -548,6 +548,21 @@ const MODEL_CAP: usize = 16;
 /// previous step's solution; all zero for none), the solution written back into `lam`. The
 /// corral holds at most 7 points; a singular corral system ends the search where it is.
 fn simplex_qp(q: &[[Real; MODEL_CAP]; MODEL_CAP], k: usize, c: &[Real], lam: &mut [Real]) {
+    // Compiled for each small number of pieces (loops over them unrolled; the same operations).
+    match k {
+        3 => simplex_qp_body(q, 3, c, lam),
+        4 => simplex_qp_body(q, 4, c, lam),
+        5 => simplex_qp_body(q, 5, c, lam),
+        6 => simplex_qp_body(q, 6, c, lam),
+        7 => simplex_qp_body(q, 7, c, lam),
+        8 => simplex_qp_body(q, 8, c, lam),
+        _ => simplex_qp_body(q, k, c, lam),
+    }
+}
+
+/// [`simplex_qp`]'s body, inlined into each of its sizes.
+#[inline(always)]
+fn simplex_qp_body(q: &[[Real; MODEL_CAP]; MODEL_CAP], k: usize, c: &[Real], lam: &mut [Real]) {
     const CAP: usize = 8;
     let mut s = [0usize; CAP];
     let mut w = [0.0; CAP];
