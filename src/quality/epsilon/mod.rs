@@ -188,6 +188,19 @@ fn larger(a: Real, b: Real) -> Real {
 
 /// The support function of `W` at `u`.
 pub fn support(ws: &[ContactWrenches], u: &V6, norm: Norm) -> Real {
+    // Compiled for each small number of contacts (the same operations).
+    match ws.len() {
+        3 => support_body(&ws[..3], u, norm),
+        4 => support_body(&ws[..4], u, norm),
+        5 => support_body(&ws[..5], u, norm),
+        6 => support_body(&ws[..6], u, norm),
+        _ => support_body(ws, u, norm),
+    }
+}
+
+/// [`support`]'s body, inlined into each of its sizes.
+#[inline(always)]
+fn support_body(ws: &[ContactWrenches], u: &V6, norm: Norm) -> Real {
     match norm {
         Norm::L1 => ws.iter().map(|w| piece_value(w, u)).fold(0.0, larger),
         Norm::Linf => ws.iter().map(|w| piece_value(w, u).max(0.0)).sum(),
@@ -1093,6 +1106,25 @@ fn saddle_direction(ws: &[ContactWrenches], u: &V6, h: Real, g: &[V6], lam: &[Re
 /// The pieces of a model descent at `u`: values, gradients projected on the sphere's tangent
 /// space, and their Gram matrix (the first `ws.len()` of each).
 fn model_pieces(
+    ws: &[ContactWrenches],
+    u: &V6,
+    hs: &mut [Real; MODEL_CAP],
+    gs: &mut [V6; MODEL_CAP],
+    q: &mut [[Real; MODEL_CAP]; MODEL_CAP],
+) {
+    // Compiled for each small number of contacts, as `simplex_qp`.
+    match ws.len() {
+        3 => model_pieces_body(&ws[..3], u, hs, gs, q),
+        4 => model_pieces_body(&ws[..4], u, hs, gs, q),
+        5 => model_pieces_body(&ws[..5], u, hs, gs, q),
+        6 => model_pieces_body(&ws[..6], u, hs, gs, q),
+        _ => model_pieces_body(ws, u, hs, gs, q),
+    }
+}
+
+/// [`model_pieces`]'s body, inlined into each of its sizes.
+#[inline(always)]
+fn model_pieces_body(
     ws: &[ContactWrenches],
     u: &V6,
     hs: &mut [Real; MODEL_CAP],
