@@ -32,7 +32,7 @@
 //!   where all five pieces are equal, 0.489 against the minimum's 0.345, that a first-order
 //!   model cannot leave). Such an end more than 1% above the best value so far is not
 //!   polished, Newton's method takes the first structure that converges there (the pieces all
-//!   but equal first), and a later descent that comes within 0.05 rad of it, no lower, stops
+//!   but equal first), and a later descent that comes within 0.1 rad of it, no lower, stops
 //!   (it is in that basin). Where a step fails because the highest piece at the trial point is
 //!   near its cone's kink, that piece's support point there joins the model as one more cut (a
 //!   proximal bundle method): descents toward a kink then converge in 7-11 steps where they
@@ -71,7 +71,7 @@
 //! so the global one can be missed. `cargo run --release --example eps_misses [MOTIONS]
 //! [SEED]` counts the misses over random rigid motions of that grasp, of a flatter one (tilt
 //! 0.1, mu 0.8) and of a four- and a six-contact one: none in 1,000 motions each for seeds
-//! 5-8, either norm (with 32 L1 descents, 0.1% of the first grasp's motions missed by 1.6e-5;
+//! 5-8, either norm (L1 also 5-10; with 32 L1 descents, 0.1% of the first grasp's motions missed by 1.6e-5;
 //! with starts not spread, 1%; with 1,024 L1 samples, 0.1-0.3%). Over 600 random grasps (3-6
 //! contacts, a fifth soft, jittered normals), against the best of six searches (this one, one
 //! with four times the samples and descents, the earlier one of 10 eta-steepest steps from the
@@ -801,7 +801,7 @@ fn refine_model(
     let mut added = 0;
     let mut rho: Real = 0.0;
     let mut h = support(ws, &u, Norm::L1);
-    let same = SAME_BASIN.cos();
+    let same = JOIN_RADIUS.cos();
     'steps: for _ in 0..steps {
         if h <= 0.0 {
             break;
@@ -1247,7 +1247,7 @@ enum End {
     Near,
     /// Out of steps (or a fallback descent).
     Stopped,
-    /// Within [`SAME_BASIN`] of a known near-minimum end, and no lower: in its basin.
+    /// Within [`JOIN_RADIUS`] of a known near-minimum end, and no lower: in its basin.
     Joined,
     /// First-order stationary but not known to be a minimum: at a cone's kink (or with kink
     /// cuts), or not curving up along the active pieces' valley (a point of a flat valley's
@@ -1526,6 +1526,9 @@ const CCP_ROUNDS: usize = 20;
 /// A descent's end this close (radians) to a polished minimum, and no lower, is taken to be in
 /// its basin and not polished.
 const SAME_BASIN: Real = 0.05;
+/// A model descent that comes this close (radians) to a known near-minimum end, no lower,
+/// stops: it is in that basin.
+const JOIN_RADIUS: Real = 0.1;
 /// The L1 norm's model descents (see [`refine_model`]), how far apart their starts are
 /// (radians; both norms; neighbouring samples of 4,096 are about 0.27 apart) and how many,
 /// picked from the best `SPREAD_POOL` times as many samples; the samples of each norm (2,048
