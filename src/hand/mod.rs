@@ -297,15 +297,9 @@ impl Hand {
         let mut changed = 0u64;
         for i in 0..n {
             let x = dofs[i];
-            let c = if x >= lo[i] {
-                if x <= hi[i] {
-                    x
-                } else {
-                    hi[i]
-                }
-            } else {
-                lo[i]
-            };
+            // Two selects (`x` below `lo` or NaN: `lo`, which is at most `hi`).
+            let a = if x >= lo[i] { x } else { lo[i] };
+            let c = if a <= hi[i] { a } else { hi[i] };
             changed |= c.to_bits() ^ x.to_bits();
             dofs[i] = c;
         }
