@@ -71,8 +71,8 @@
 //! so the global one can be missed. `cargo run --release --example eps_misses [MOTIONS]
 //! [SEED]` counts the misses over random rigid motions of that grasp, of a flatter one (tilt
 //! 0.1, mu 0.8) and of a four- and a six-contact one: none in 1,000 motions each for seeds
-//! 5-8, either norm (L1 also 5-10; with 32 L1 descents, 0.1% of the first grasp's motions missed by 1.6e-5;
-//! with starts not spread, 1%; with 1,024 L1 samples, 0.1-0.3%). Over 600 random grasps (3-6
+//! 5-8, either norm, and 5-10 for L1 (with 32 L1 descents, 0.1% of the first grasp's motions
+//! missed by 1.6e-5; with starts not spread, 1%; with 1,024 L1 samples, 0.1-0.3%). Over 600 random grasps (3-6
 //! contacts, a fifth soft, jittered normals), against the best of six searches (this one, one
 //! with four times the samples and descents, the earlier one of 10 eta-steepest steps from the
 //! best 128 of 4,096 samples, and eta-steepest Linf searches from 64 and 128 spread starts):
@@ -81,13 +81,13 @@
 //! eta-steepest Linf search missed 7-9, by up to 8.4%. Over 1,000 random grasps of another
 //! seed (43), the L1 search without kink cuts missed two values (by 4% and 0.65%) this one
 //! finds, and misses none of its values. One L1 evaluation of the five-contact example
-//! (`eps_timing`) is 2.55 million instructions, about 0.21-0.23 ms (0.31 ms without the kink
-//! cuts, 0.36 ms also without the eight-lane sampling, side by side; 4.5 and 10.7 million
-//! instructions for the two earlier searches), Linf 1.6-1.8 ms (0.9-1.2 ms for the
-//! eta-steepest search, with the misses above; the first evaluation of a process also builds
-//! the direction sets). Moved rigidly at random, the same grasp takes 2.52 million
-//! instructions on average (4.49 million, 0.4-0.45 ms, when its saddle was polished by the
-//! convex-concave procedure).
+//! (`eps_timing`) is 2.08 million instructions, about 0.18-0.19 ms (0.31 ms without the kink
+//! cuts, 0.36 ms also without the eight-lane sampling, in an earlier version, side by side;
+//! 4.5 and 10.7 million instructions for the two earlier searches), Linf 1.6-1.8 ms (0.9-1.2
+//! ms for the eta-steepest search, with the misses above; the first evaluation of a process
+//! also builds the direction sets). Moved rigidly at random, the same grasp takes 2.06 million
+//! instructions on average (4.49 million when its saddle was polished by the convex-concave
+//! procedure).
 //! GraspIt's linearised epsilon through Qhull (`quality::linearized`, feature `qhull`) takes several
 //! times as long with 8 edges per cone, and is 4% low.
 //!
