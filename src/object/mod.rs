@@ -410,8 +410,11 @@ impl Object {
     /// [`Object::gap_exceeds`] without its bounding-sphere test, for geometry already known
     /// to be within the object's bounding sphere: true only for a mesh whose distance grid
     /// puts the geometry more than `max_gap` from the surface.
+    #[inline]
     pub fn grid_exceeds(&self, g: &Geometry, link: &Iso3, max_gap: Real) -> bool {
-        self.mesh_bound(g, link).is_some_and(|b| b > max_gap)
+        // Only meshes have a grid (tested here, inlined: primitives make no call).
+        matches!(self.shape, Shape::Mesh(_))
+            && self.mesh_bound(g, link).is_some_and(|b| b > max_gap)
     }
 
     /// The ball beyond which link geometry is more than `max_gap` from the object by its
