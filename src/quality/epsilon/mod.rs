@@ -2159,13 +2159,7 @@ mod tests {
         let canonical = GraspContext::new(Vec3::zeros(), 0.03);
         let (minimum, _) = epsilon(&cs, &canonical, Norm::L1);
         let dirs = crate::quality::ball_directions(SAMPLES);
-        let mut seed: u64 = 5;
-        let mut rnd = move || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rnd = super::sweep_tests::lcg(5);
         let mut saddles = 0;
         for _ in 0..24 {
             let iso = Iso3::from_parts(
