@@ -181,6 +181,8 @@ impl Group {
                         [Geometry::Sphere { center, radius }] => Some((center, center, radius)),
                         _ => None,
                     };
+                    // What detection relies on for the links of a finger with `MEASURED`.
+                    debug_assert_eq!(core.is_some(), measurable(&j.geometry));
                     if let Some((a, b, radius)) = core {
                         let ab = b - a;
                         let l2 = ab.norm_squared();

@@ -696,7 +696,7 @@ fn cholesky_minimiser<const M: usize>(a: &[[Real; M]; M], b: &[Real; M]) -> Opti
         z[i] = vz * inv[i];
     }
     let (sy, sz): (Real, Real) = (y.iter().sum(), z.iter().sum());
-    if sz.abs() <= 1e-300 {
+    if sz.is_nan() || sz.abs() <= 1e-300 {
         return None;
     }
     let nu = (1.0 - sy) / sz;
@@ -1054,6 +1054,10 @@ fn valley_curvature(
     let valley = basis.split_off(constraints);
     let m = valley.len();
     let mut c = [[0.0; 6]; 6];
+    if m == 0 {
+        // No valley: nothing to curve (whatever the active pieces' kinks).
+        return Some((valley, c));
+    }
     for a in 0..m {
         c[a][a] = -h + 1e-6 * h;
     }
