@@ -25,10 +25,9 @@ use crate::math::Vec3;
 use crate::math::{Iso3, Real, Rot3};
 use nalgebra as na;
 
-/// Fingers posed together: eight, one AVX-512 register (a frame's seven values and the
-/// temporaries of a joint step fit its thirty-two registers); AVX2 poses them four at a time
-/// (its sixteen registers hold one frame of four).
-pub(crate) const LANES: usize = 8;
+/// Fingers posed together: four, so that a frame (seven values) and the temporaries of a
+/// joint step fit the sixteen AVX2 registers.
+pub(crate) const LANES: usize = 4;
 
 /// One value per finger.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -408,293 +407,117 @@ fn forward_body(plan: &Group, dofs: &[Real], bases: &[Iso3], pass: Pass, out: Ou
             }
         }
     }
-    if pass.probe.is_some() {
-        for l in (0..plan.fingers).filter(|l| changed & (1 << l) != 0) {
-            out.far[plan.first + l] |= MEASURED;
-        }
-    }
 }
 
-/// The body of a SIMD kernel ([`forward_body`] in intrinsics, `W` lanes a register), written
-/// once for every instruction set: each module gives the vector type `V`, its width `W` and
-/// the primitives (`set`, `ld`, `lanes`, `gather`, `add`, `sub`, `mul`, `max`, `min`,
-/// `quadrant`, `outside`, `gt_mask`) compiled for its target feature `$feature`. The kernel
-/// `forward::<AT>` poses the lanes `AT..AT + W` of a group: the same operations in the same
-/// order as the portable lanes, so the same bits (tested against both).
-#[cfg(target_arch = "x86_64")]
-macro_rules! simd_kernel {
-    ($feature:literal) => {
-        /// `super::sin_cos`.
-        #[inline]
-        #[target_feature(enable = $feature)]
-        #[allow(clippy::excessive_precision)] // fdlibm's coefficients as `math::sin_cos` prints them
-        fn sin_cos(x: V) -> (V, V) {
-            const PIO2_1: Real = 1.570_796_326_734_125_614_17;
-            const PIO2_1T: Real = 6.077_100_506_506_192_249_32e-11;
-            const ROUND: Real = 6_755_399_441_055_744.0;
-            let rounded = add(mul(x, set(std::f64::consts::FRAC_2_PI)), set(ROUND));
-            let k = sub(rounded, set(ROUND));
-            let r = sub(sub(x, mul(k, set(PIO2_1))), mul(k, set(PIO2_1T)));
-            let z = mul(r, r);
-            let mut sr = add(
-                set(-2.505_076_025_340_686_341_95e-8),
-                mul(z, set(1.589_690_995_211_550_102_21e-10)),
-            );
-            for c in [
-                2.755_731_370_707_006_767_89e-6,
-                -1.984_126_982_985_794_931_34e-4,
-                8.333_333_333_322_489_461_24e-3,
-            ] {
-                sr = add(set(c), mul(z, sr));
-            }
-            let s = add(
-                r,
-                mul(
-                    mul(z, r),
-                    add(set(-1.666_666_666_666_663_243_48e-1), mul(z, sr)),
-                ),
-            );
-            let mut cr = add(
-                set(2.087_572_321_298_174_827_90e-9),
-                mul(z, set(-1.135_964_755_778_819_482_65e-11)),
-            );
-            for c in [
-                -2.755_731_435_139_066_330_35e-7,
-                2.480_158_728_947_672_941_78e-5,
-                -1.388_888_888_887_410_957_49e-3,
-                4.166_666_666_666_660_190_37e-2,
-            ] {
-                cr = add(set(c), mul(z, cr));
-            }
-            let cr = mul(z, cr);
-            let hz = mul(set(0.5), z);
-            let w = sub(set(1.0), hz);
-            let c = add(w, add(sub(sub(set(1.0), w), hz), mul(z, cr)));
-            // The quadrant from the low bits of `rounded`, as in `super::sin_cos`.
-            let mut out = quadrant(rounded, s, c);
-            // `|x| >= 1e5` or NaN.
-            if outside(x) {
-                let (xs, mut ss, mut cs) = (lanes(x), lanes(out.0), lanes(out.1));
-                for i in 0..W {
-                    if (xs[i].abs() >= 1e5) | xs[i].is_nan() {
-                        (ss[i], cs[i]) = crate::math::sin_cos(xs[i]);
-                    }
-                }
-                out = (gather(ss), gather(cs));
-            }
-            out
-        }
-
-        /// `super::probe_far` on the frame `(w, x, y, z, px, py, pz)` of the lanes
-        /// `AT..AT + W` (bit `l` for lane `AT + l`).
-        #[inline]
-        #[target_feature(enable = $feature)]
-        fn probe_far<const AT: usize>(j: &JointLanes, t: [V; 7], probe: &Probe) -> u32 {
-            let [w, ux, uy, uz, px, py, pz] = t;
-            let two = set(2.0);
-            let c = probe.center;
-            let (vx, vy, vz) = (sub(set(c.x), px), sub(set(c.y), py), sub(set(c.z), pz));
-            let sx = mul(two, sub(mul(uy, vz), mul(uz, vy)));
-            let sy = mul(two, sub(mul(uz, vx), mul(ux, vz)));
-            let sz = mul(two, sub(mul(ux, vy), mul(uy, vx)));
-            let lx = add(sub(vx, mul(w, sx)), sub(mul(uy, sz), mul(uz, sy)));
-            let ly = add(sub(vy, mul(w, sy)), sub(mul(uz, sx), mul(ux, sz)));
-            let lz = add(sub(vz, mul(w, sz)), sub(mul(ux, sy), mul(uy, sx)));
-            let (acx, acy, acz) = (
-                sub(lx, ld::<AT>(&j.ca[0])),
-                sub(ly, ld::<AT>(&j.ca[1])),
-                sub(lz, ld::<AT>(&j.ca[2])),
-            );
-            let (abx, aby, abz) = (
-                ld::<AT>(&j.cab[0]),
-                ld::<AT>(&j.cab[1]),
-                ld::<AT>(&j.cab[2]),
-            );
-            let along = add(add(mul(acx, abx), mul(acy, aby)), mul(acz, abz));
-            let tt = min(max(mul(along, ld::<AT>(&j.inv_l2)), set(0.0)), set(1.0));
-            let (dx, dy, dz) = (
-                sub(acx, mul(abx, tt)),
-                sub(acy, mul(aby, tt)),
-                sub(acz, mul(abz, tt)),
-            );
-            let d2 = add(add(mul(dx, dx), mul(dy, dy)), mul(dz, dz));
-            let reach = add(ld::<AT>(&j.cr), set(probe.radius));
-            gt_mask(d2, mul(reach, reach)) & (j.geom >> AT)
-        }
-
-        /// The lanes `AT..AT + W` of the group (those of fingers it has): their links and
-        /// joint values where `pass.changed` has their bit, their far links and
-        /// [`MEASURED`] with a probe.
-        #[target_feature(enable = $feature)]
-        pub(super) fn forward<const AT: usize>(
-            plan: &Group,
-            dofs: &[Real],
-            bases: &[Iso3],
-            pass: Pass,
-            out: Out<'_>,
-        ) {
-            let mine = (pass.changed >> AT) & ((1 << W) - 1);
-            let fingers = plan.fingers.saturating_sub(AT).min(W);
-            let (mut w0, mut x0, mut y0, mut z0) = ([1.0; W], [0.0; W], [0.0; W], [0.0; W]);
-            let mut p0 = [[0.0; W]; 3];
-            for (l, b) in bases.iter().skip(AT).take(fingers).enumerate() {
-                let q = b.rotation.quaternion();
-                (w0[l], x0[l], y0[l], z0[l]) = (q.w, q.i, q.j, q.k);
-                for c in 0..3 {
-                    p0[c][l] = b.translation.vector[c];
-                }
-            }
-            let (mut w, mut x, mut y, mut z) = (gather(w0), gather(x0), gather(y0), gather(z0));
-            let (mut px, mut py, mut pz) = (gather(p0[0]), gather(p0[1]), gather(p0[2]));
-            let n = plan.joints.len();
-            let two = set(2.0);
-            // The joint angles' sines and cosines (independent of the chain) a block of
-            // joints ahead, so that they overlap, then the chain through the block.
-            const BLOCK: usize = 4;
-            for (b, block) in plan.joints.chunks(BLOCK).enumerate() {
-                let mut ahead = [(set(0.0), set(0.0), set(0.0)); BLOCK];
-                for (a, j) in ahead.iter_mut().zip(block) {
-                    let dq = gather(std::array::from_fn(|l| dofs[j.dof[AT + l]]));
-                    let q = add(ld::<AT>(&j.offset), mul(ld::<AT>(&j.ratio), dq));
-                    let angle = add(ld::<AT>(&j.theta), q);
-                    let (sh, ch) = sin_cos(mul(angle, set(0.5)));
-                    *a = (q, sh, ch);
-                }
-                for (kb, (j, &(q, sh, ch))) in block.iter().zip(&ahead).enumerate() {
-                    let k = b * BLOCK + kb;
-                    let (ct, st) = (sub(mul(ch, ch), mul(sh, sh)), mul(mul(two, sh), ch));
-                    let (cb, sb) = (ld::<AT>(&j.cb), ld::<AT>(&j.sb));
-                    let (jw, jx, jy, jz) = (mul(ch, cb), mul(ch, sb), mul(sh, sb), mul(sh, cb));
-                    let nw = sub(sub(sub(mul(w, jw), mul(x, jx)), mul(y, jy)), mul(z, jz));
-                    let nx = sub(add(add(mul(w, jx), mul(x, jw)), mul(y, jz)), mul(z, jy));
-                    let ny = add(add(sub(mul(w, jy), mul(x, jz)), mul(y, jw)), mul(z, jx));
-                    let nz = add(sub(add(mul(w, jz), mul(x, jy)), mul(y, jx)), mul(z, jw));
-                    let a = ld::<AT>(&j.a);
-                    let (vx, vy, vz) = (mul(a, ct), mul(a, st), ld::<AT>(&j.d));
-                    let sx = mul(two, sub(mul(y, vz), mul(z, vy)));
-                    let sy = mul(two, sub(mul(z, vx), mul(x, vz)));
-                    let sz = mul(two, sub(mul(x, vy), mul(y, vx)));
-                    let mx = add(add(add(px, vx), mul(w, sx)), sub(mul(y, sz), mul(z, sy)));
-                    let my = add(add(add(py, vy), mul(w, sy)), sub(mul(z, sx), mul(x, sz)));
-                    let mz = add(add(add(pz, vz), mul(w, sz)), sub(mul(x, sy), mul(y, sx)));
-                    (w, x, y, z, px, py, pz) = (nw, nx, ny, nz, mx, my, mz);
-                    let far = match &pass.probe {
-                        Some(probe) if (j.geom >> AT) & mine != 0 => {
-                            probe_far::<AT>(j, [w, x, y, z, px, py, pz], probe)
-                        }
-                        _ => 0,
-                    };
-                    let (qs, ws, xs, ys, zs) =
-                        (lanes(q), lanes(nw), lanes(nx), lanes(ny), lanes(nz));
-                    let (mxs, mys, mzs) = (lanes(mx), lanes(my), lanes(mz));
-                    for l in 0..fingers {
-                        if mine & (1 << l) != 0 {
-                            let i = plan.first_joint + (AT + l) * n + k;
-                            if far != 0 {
-                                out.far[plan.first + AT + l] |= u64::from(far >> l & 1) << k;
-                            }
-                            out.values[i] = qs[l];
-                            out.links[i] = Iso3::from_parts(
-                                na::Translation3::new(mxs[l], mys[l], mzs[l]),
-                                Rot3::new_unchecked(na::Quaternion::new(
-                                    ws[l], xs[l], ys[l], zs[l],
-                                )),
-                            );
-                        }
-                    }
-                }
-            }
-            if pass.probe.is_some() {
-                for l in (0..fingers).filter(|l| mine & (1 << l) != 0) {
-                    out.far[plan.first + AT + l] |= MEASURED;
-                }
-            }
-        }
-    };
-}
-
-/// [`forward_body`] in AVX2 intrinsics, four lanes a register (the compiler pairs the
-/// portable lanes two by two).
+/// [`forward_body`] in AVX2 intrinsics (the compiler pairs the portable lanes two by two):
+/// the same operations in the same order, so the same bits (tested against both).
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
-    use super::{na, Group, Iso3, JointLanes, Out, Pass, Probe, Real, Rot3, L, MEASURED};
+    use super::{na, Group, Iso3, JointLanes, Out, Pass, Probe, Real, Rot3, L, LANES};
     use std::arch::x86_64::*;
 
-    type V = __m256d;
-    const W: usize = 4;
-
     #[inline]
     #[target_feature(enable = "avx2")]
-    fn set(v: Real) -> V {
+    fn set(v: Real) -> __m256d {
         _mm256_set1_pd(v)
     }
-    /// Lanes `AT..AT + W` of `l`.
     #[inline]
     #[target_feature(enable = "avx2")]
-    fn ld<const AT: usize>(l: &L) -> V {
-        let s: &[Real; W] = l.0[AT..AT + W]
-            .try_into()
-            .unwrap_or_else(|_| unreachable!());
-        // SAFETY: `s` holds exactly the four doubles the load reads.
-        unsafe { _mm256_loadu_pd(s.as_ptr()) }
+    fn ld(l: &L) -> __m256d {
+        _mm256_setr_pd(l.0[0], l.0[1], l.0[2], l.0[3])
     }
     #[inline]
     #[target_feature(enable = "avx2")]
-    fn gather(v: [Real; W]) -> V {
-        // SAFETY: `v` holds exactly the four doubles the load reads.
-        unsafe { _mm256_loadu_pd(v.as_ptr()) }
-    }
-    #[inline]
-    #[target_feature(enable = "avx2")]
-    fn lanes(v: V) -> [Real; W] {
-        let mut out = [0.0; W];
+    fn lanes(v: __m256d) -> [Real; LANES] {
+        let mut out = [0.0; LANES];
         // SAFETY: `out` holds exactly the four doubles the store writes.
         unsafe { _mm256_storeu_pd(out.as_mut_ptr(), v) };
         out
     }
     #[inline]
     #[target_feature(enable = "avx2")]
-    fn add(a: V, b: V) -> V {
+    fn add(a: __m256d, b: __m256d) -> __m256d {
         _mm256_add_pd(a, b)
     }
     #[inline]
     #[target_feature(enable = "avx2")]
-    fn sub(a: V, b: V) -> V {
+    fn sub(a: __m256d, b: __m256d) -> __m256d {
         _mm256_sub_pd(a, b)
     }
     #[inline]
     #[target_feature(enable = "avx2")]
-    fn mul(a: V, b: V) -> V {
+    fn mul(a: __m256d, b: __m256d) -> __m256d {
         _mm256_mul_pd(a, b)
     }
     #[inline]
     #[target_feature(enable = "avx2")]
-    fn max(a: V, b: V) -> V {
+    fn max(a: __m256d, b: __m256d) -> __m256d {
         _mm256_max_pd(a, b)
     }
     #[inline]
     #[target_feature(enable = "avx2")]
-    fn min(a: V, b: V) -> V {
+    fn min(a: __m256d, b: __m256d) -> __m256d {
         _mm256_min_pd(a, b)
     }
-    /// Bit `l` set where lane `l` of `a` exceeds `b`'s.
+
+    /// `super::sin_cos`.
     #[inline]
     #[target_feature(enable = "avx2")]
-    fn gt_mask(a: V, b: V) -> u32 {
-        _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_GT_OQ>(a, b)) as u32
-    }
-    /// Any lane with `|x| >= 1e5` or NaN (not-less-than, unordered).
-    #[inline]
-    #[target_feature(enable = "avx2")]
-    fn outside(x: V) -> bool {
-        let abs = _mm256_andnot_pd(set(-0.0), x);
-        _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_NLT_UQ>(abs, set(1e5))) != 0
-    }
-    /// `(sin, cos)` of the quadrant in the low bits of `rounded` from `(s, c)` of the
-    /// reduced angle, as `super::sin_cos` chooses them.
-    #[inline]
-    #[target_feature(enable = "avx2")]
-    fn quadrant(rounded: V, s: V, c: V) -> (V, V) {
+    #[allow(clippy::excessive_precision)] // fdlibm's coefficients as `math::sin_cos` prints them
+    fn sin_cos(x: __m256d) -> (__m256d, __m256d) {
+        const PIO2_1: Real = 1.570_796_326_734_125_614_17;
+        const PIO2_1T: Real = 6.077_100_506_506_192_249_32e-11;
+        const ROUND: Real = 6_755_399_441_055_744.0;
+        let rounded = add(mul(x, set(std::f64::consts::FRAC_2_PI)), set(ROUND));
+        let k = sub(rounded, set(ROUND));
+        let r = sub(sub(x, mul(k, set(PIO2_1))), mul(k, set(PIO2_1T)));
+        let z = mul(r, r);
+        let sr = add(
+            set(8.333_333_333_322_489_461_24e-3),
+            mul(
+                z,
+                add(
+                    set(-1.984_126_982_985_794_931_34e-4),
+                    mul(
+                        z,
+                        add(
+                            set(2.755_731_370_707_006_767_89e-6),
+                            mul(
+                                z,
+                                add(
+                                    set(-2.505_076_025_340_686_341_95e-8),
+                                    mul(z, set(1.589_690_995_211_550_102_21e-10)),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let s = add(
+            r,
+            mul(
+                mul(z, r),
+                add(set(-1.666_666_666_666_663_243_48e-1), mul(z, sr)),
+            ),
+        );
+        let mut cr = add(
+            set(2.087_572_321_298_174_827_90e-9),
+            mul(z, set(-1.135_964_755_778_819_482_65e-11)),
+        );
+        for c in [
+            -2.755_731_435_139_066_330_35e-7,
+            2.480_158_728_947_672_941_78e-5,
+            -1.388_888_888_887_410_957_49e-3,
+            4.166_666_666_666_660_190_37e-2,
+        ] {
+            cr = add(set(c), mul(z, cr));
+        }
+        let cr = mul(z, cr);
+        let hz = mul(set(0.5), z);
+        let w = sub(set(1.0), hz);
+        let c = add(w, add(sub(sub(set(1.0), w), hz), mul(z, cr)));
+        // The quadrant from the low bits of `rounded`, as in `super::sin_cos`.
         let q = _mm256_castpd_si256(rounded);
         let odd = _mm256_sub_epi64(
             _mm256_setzero_si256(),
@@ -708,116 +531,133 @@ mod avx2 {
             _mm256_andnot_si256(odd, cb),
             _mm256_and_si256(_mm256_xor_si256(sb, sign), odd),
         );
-        (
+        let mut out = (
             _mm256_castsi256_pd(_mm256_xor_si256(s2, flip)),
             _mm256_castsi256_pd(_mm256_xor_si256(c2, flip)),
-        )
-    }
-
-    simd_kernel!("avx2");
-}
-
-/// [`forward_body`] in AVX-512 intrinsics: eight lanes a register, so the paper's five
-/// fingers in one pass, and thirty-two registers (no spills).
-#[cfg(target_arch = "x86_64")]
-mod avx512 {
-    use super::{na, Group, Iso3, JointLanes, Out, Pass, Probe, Real, Rot3, L, MEASURED};
-    use std::arch::x86_64::*;
-
-    type V = __m512d;
-    const W: usize = 8;
-
-    #[inline]
-    #[target_feature(enable = "avx512f")]
-    fn set(v: Real) -> V {
-        _mm512_set1_pd(v)
-    }
-    /// Lanes `AT..AT + W` of `l`.
-    #[inline]
-    #[target_feature(enable = "avx512f")]
-    fn ld<const AT: usize>(l: &L) -> V {
-        let s: &[Real; W] = l.0[AT..AT + W]
-            .try_into()
-            .unwrap_or_else(|_| unreachable!());
-        // SAFETY: `s` holds exactly the eight doubles the load reads.
-        unsafe { _mm512_loadu_pd(s.as_ptr()) }
-    }
-    #[inline]
-    #[target_feature(enable = "avx512f")]
-    fn gather(v: [Real; W]) -> V {
-        // SAFETY: `v` holds exactly the eight doubles the load reads.
-        unsafe { _mm512_loadu_pd(v.as_ptr()) }
-    }
-    #[inline]
-    #[target_feature(enable = "avx512f")]
-    fn lanes(v: V) -> [Real; W] {
-        let mut out = [0.0; W];
-        // SAFETY: `out` holds exactly the eight doubles the store writes.
-        unsafe { _mm512_storeu_pd(out.as_mut_ptr(), v) };
+        );
+        // `|x| >= 1e5` or NaN: not-less-than, unordered.
+        let abs = _mm256_andnot_pd(set(-0.0), x);
+        if _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_NLT_UQ>(abs, set(1e5))) != 0 {
+            let (xs, mut ss, mut cs) = (lanes(x), lanes(out.0), lanes(out.1));
+            for i in 0..LANES {
+                if (xs[i].abs() >= 1e5) | xs[i].is_nan() {
+                    (ss[i], cs[i]) = crate::math::sin_cos(xs[i]);
+                }
+            }
+            out = (ld(&L(ss)), ld(&L(cs)));
+        }
         out
     }
+
+    /// `super::probe_far` on the frame `(w, x, y, z, px, py, pz)`.
     #[inline]
-    #[target_feature(enable = "avx512f")]
-    fn add(a: V, b: V) -> V {
-        _mm512_add_pd(a, b)
-    }
-    #[inline]
-    #[target_feature(enable = "avx512f")]
-    fn sub(a: V, b: V) -> V {
-        _mm512_sub_pd(a, b)
-    }
-    #[inline]
-    #[target_feature(enable = "avx512f")]
-    fn mul(a: V, b: V) -> V {
-        _mm512_mul_pd(a, b)
-    }
-    #[inline]
-    #[target_feature(enable = "avx512f")]
-    fn max(a: V, b: V) -> V {
-        _mm512_max_pd(a, b)
-    }
-    #[inline]
-    #[target_feature(enable = "avx512f")]
-    fn min(a: V, b: V) -> V {
-        _mm512_min_pd(a, b)
-    }
-    /// Bit `l` set where lane `l` of `a` exceeds `b`'s.
-    #[inline]
-    #[target_feature(enable = "avx512f")]
-    fn gt_mask(a: V, b: V) -> u32 {
-        u32::from(_mm512_cmp_pd_mask::<_CMP_GT_OQ>(a, b))
-    }
-    /// Any lane with `|x| >= 1e5` or NaN (not-less-than, unordered).
-    #[inline]
-    #[target_feature(enable = "avx512f")]
-    fn outside(x: V) -> bool {
-        _mm512_cmp_pd_mask::<_CMP_NLT_UQ>(_mm512_abs_pd(x), set(1e5)) != 0
-    }
-    /// `(sin, cos)` of the quadrant in the low bits of `rounded` from `(s, c)` of the
-    /// reduced angle, as `super::sin_cos` chooses them.
-    #[inline]
-    #[target_feature(enable = "avx512f")]
-    fn quadrant(rounded: V, s: V, c: V) -> (V, V) {
-        let q = _mm512_castpd_si512(rounded);
-        let odd = _mm512_sub_epi64(
-            _mm512_setzero_si512(),
-            _mm512_and_si512(q, _mm512_set1_epi64(1)),
+    #[target_feature(enable = "avx2")]
+    fn probe_far(j: &JointLanes, t: [__m256d; 7], probe: &Probe) -> u32 {
+        let [w, ux, uy, uz, px, py, pz] = t;
+        let two = set(2.0);
+        let c = probe.center;
+        let (vx, vy, vz) = (sub(set(c.x), px), sub(set(c.y), py), sub(set(c.z), pz));
+        let sx = mul(two, sub(mul(uy, vz), mul(uz, vy)));
+        let sy = mul(two, sub(mul(uz, vx), mul(ux, vz)));
+        let sz = mul(two, sub(mul(ux, vy), mul(uy, vx)));
+        let lx = add(sub(vx, mul(w, sx)), sub(mul(uy, sz), mul(uz, sy)));
+        let ly = add(sub(vy, mul(w, sy)), sub(mul(uz, sx), mul(ux, sz)));
+        let lz = add(sub(vz, mul(w, sz)), sub(mul(ux, sy), mul(uy, sx)));
+        let (acx, acy, acz) = (
+            sub(lx, ld(&j.ca[0])),
+            sub(ly, ld(&j.ca[1])),
+            sub(lz, ld(&j.ca[2])),
         );
-        let flip = _mm512_slli_epi64::<62>(_mm512_and_si512(q, _mm512_set1_epi64(2)));
-        let (sb, cb) = (_mm512_castpd_si512(s), _mm512_castpd_si512(c));
-        let sign = _mm512_set1_epi64(i64::MIN);
-        let s2 = _mm512_or_si512(_mm512_andnot_si512(odd, sb), _mm512_and_si512(cb, odd));
-        let c2 = _mm512_or_si512(
-            _mm512_andnot_si512(odd, cb),
-            _mm512_and_si512(_mm512_xor_si512(sb, sign), odd),
+        let (abx, aby, abz) = (ld(&j.cab[0]), ld(&j.cab[1]), ld(&j.cab[2]));
+        let along = add(add(mul(acx, abx), mul(acy, aby)), mul(acz, abz));
+        let tt = min(max(mul(along, ld(&j.inv_l2)), set(0.0)), set(1.0));
+        let (dx, dy, dz) = (
+            sub(acx, mul(abx, tt)),
+            sub(acy, mul(aby, tt)),
+            sub(acz, mul(abz, tt)),
         );
-        (
-            _mm512_castsi512_pd(_mm512_xor_si512(s2, flip)),
-            _mm512_castsi512_pd(_mm512_xor_si512(c2, flip)),
-        )
+        let d2 = add(add(mul(dx, dx), mul(dy, dy)), mul(dz, dz));
+        let reach = add(ld(&j.cr), set(probe.radius));
+        let gt = _mm256_cmp_pd::<_CMP_GT_OQ>(d2, mul(reach, reach));
+        _mm256_movemask_pd(gt) as u32 & j.geom
     }
 
-    simd_kernel!("avx512f");
+    #[target_feature(enable = "avx2")]
+    pub(super) fn forward(plan: &Group, dofs: &[Real], bases: &[Iso3], pass: Pass, out: Out<'_>) {
+        let changed = pass.changed;
+        let (mut w0, mut x0, mut y0, mut z0) =
+            ([1.0; LANES], [0.0; LANES], [0.0; LANES], [0.0; LANES]);
+        let mut p0 = [[0.0; LANES]; 3];
+        for (l, b) in bases.iter().enumerate().take(plan.fingers) {
+            let q = b.rotation.quaternion();
+            (w0[l], x0[l], y0[l], z0[l]) = (q.w, q.i, q.j, q.k);
+            for c in 0..3 {
+                p0[c][l] = b.translation.vector[c];
+            }
+        }
+        let (mut w, mut x, mut y, mut z) = (ld(&L(w0)), ld(&L(x0)), ld(&L(y0)), ld(&L(z0)));
+        let (mut px, mut py, mut pz) = (ld(&L(p0[0])), ld(&L(p0[1])), ld(&L(p0[2])));
+        let n = plan.joints.len();
+        let two = set(2.0);
+        // The joint angles' sines and cosines (independent of the chain) a block of joints
+        // ahead, so that they overlap, then the chain through the block.
+        const BLOCK: usize = 4;
+        for (b, block) in plan.joints.chunks(BLOCK).enumerate() {
+            let mut ahead = [(set(0.0), set(0.0), set(0.0)); BLOCK];
+            for (a, j) in ahead.iter_mut().zip(block) {
+                let dq = _mm256_setr_pd(
+                    dofs[j.dof[0]],
+                    dofs[j.dof[1]],
+                    dofs[j.dof[2]],
+                    dofs[j.dof[3]],
+                );
+                let q = add(ld(&j.offset), mul(ld(&j.ratio), dq));
+                let angle = add(ld(&j.theta), q);
+                let (sh, ch) = sin_cos(mul(angle, set(0.5)));
+                *a = (q, sh, ch);
+            }
+            for (kb, (j, &(q, sh, ch))) in block.iter().zip(&ahead).enumerate() {
+                let k = b * BLOCK + kb;
+                let (ct, st) = (sub(mul(ch, ch), mul(sh, sh)), mul(mul(two, sh), ch));
+                let (cb, sb) = (ld(&j.cb), ld(&j.sb));
+                let (jw, jx, jy, jz) = (mul(ch, cb), mul(ch, sb), mul(sh, sb), mul(sh, cb));
+                let nw = sub(sub(sub(mul(w, jw), mul(x, jx)), mul(y, jy)), mul(z, jz));
+                let nx = sub(add(add(mul(w, jx), mul(x, jw)), mul(y, jz)), mul(z, jy));
+                let ny = add(add(sub(mul(w, jy), mul(x, jz)), mul(y, jw)), mul(z, jx));
+                let nz = add(sub(add(mul(w, jz), mul(x, jy)), mul(y, jx)), mul(z, jw));
+                let a = ld(&j.a);
+                let (vx, vy, vz) = (mul(a, ct), mul(a, st), ld(&j.d));
+                let sx = mul(two, sub(mul(y, vz), mul(z, vy)));
+                let sy = mul(two, sub(mul(z, vx), mul(x, vz)));
+                let sz = mul(two, sub(mul(x, vy), mul(y, vx)));
+                let mx = add(add(add(px, vx), mul(w, sx)), sub(mul(y, sz), mul(z, sy)));
+                let my = add(add(add(py, vy), mul(w, sy)), sub(mul(z, sx), mul(x, sz)));
+                let mz = add(add(add(pz, vz), mul(w, sz)), sub(mul(x, sy), mul(y, sx)));
+                (w, x, y, z, px, py, pz) = (nw, nx, ny, nz, mx, my, mz);
+                let far = match &pass.probe {
+                    Some(probe) if j.geom & changed != 0 => {
+                        probe_far(j, [w, x, y, z, px, py, pz], probe)
+                    }
+                    _ => 0,
+                };
+                let (qs, ws, xs, ys, zs) = (lanes(q), lanes(nw), lanes(nx), lanes(ny), lanes(nz));
+                let (mxs, mys, mzs) = (lanes(mx), lanes(my), lanes(mz));
+                for l in 0..plan.fingers {
+                    if changed & (1 << l) != 0 {
+                        let i = plan.first_joint + l * n + k;
+                        if far != 0 {
+                            out.far[plan.first + l] |= u64::from(far >> l & 1) << k;
+                        }
+                        out.values[i] = qs[l];
+                        out.links[i] = Iso3::from_parts(
+                            na::Translation3::new(mxs[l], mys[l], mzs[l]),
+                            Rot3::new_unchecked(na::Quaternion::new(ws[l], xs[l], ys[l], zs[l])),
+                        );
+                    }
+                }
+            }
+        }
+    }
 }
 
 impl Hand {
@@ -874,65 +714,38 @@ impl Hand {
             };
             let flags = &changed[fi..fi + g.fingers];
             let mask = (flags.iter().enumerate()).fold(0u32, |m, (l, c)| m | (u32::from(*c) << l));
-            let bases = &out.bases[fi..fi + g.fingers];
-            let pass = |changed| Pass { changed, probe };
-            // Lanes posed by a pass (one finger costs less alone than a pass).
-            let mut posed = 0;
-            #[cfg(target_arch = "x86_64")]
-            if std::arch::is_x86_feature_detected!("avx512f") {
-                if mask.count_ones() >= 2 {
-                    let o = Out {
-                        links: &mut out.links,
-                        values: &mut out.joint_values,
-                        far: &mut *far,
-                    };
-                    // SAFETY: the processor has AVX-512F (checked just above).
-                    unsafe { avx512::forward::<0>(g, dofs, bases, pass(mask), o) };
-                    posed = mask;
-                }
-            } else if std::arch::is_x86_feature_detected!("avx2") {
-                for (at, half) in [(0, mask & 0xF), (4, mask & 0xF0)] {
-                    if half.count_ones() < 2 {
-                        continue;
-                    }
-                    let o = Out {
-                        links: &mut out.links,
-                        values: &mut out.joint_values,
-                        far: &mut *far,
-                    };
-                    // SAFETY: the processor has AVX2 (checked just above).
-                    match at {
-                        0 => unsafe { avx2::forward::<0>(g, dofs, bases, pass(half), o) },
-                        _ => unsafe { avx2::forward::<4>(g, dofs, bases, pass(half), o) },
-                    }
-                    posed |= half;
-                }
-            } else if mask.count_ones() >= 2 {
-                let o = Out {
-                    links: &mut out.links,
-                    values: &mut out.joint_values,
-                    far: &mut *far,
-                };
-                forward_body(g, dofs, bases, pass(mask), o);
-                posed = mask;
-            }
-            #[cfg(not(target_arch = "x86_64"))]
-            if mask.count_ones() >= 2 {
-                let o = Out {
-                    links: &mut out.links,
-                    values: &mut out.joint_values,
-                    far: &mut *far,
-                };
-                forward_body(g, dofs, bases, pass(mask), o);
-                posed = mask;
-            }
-            for (l, _) in flags.iter().enumerate().filter(|(_, c)| **c) {
-                if posed & (1 << l) == 0 {
+            if mask.count_ones() < 2 {
+                // One finger costs less alone than a pass of the lanes.
+                for (l, _) in flags.iter().enumerate().filter(|(_, c)| **c) {
                     self.forward_finger_unchecked(fi + l, dofs, out);
+                }
+            } else {
+                let bases = &out.bases[fi..fi + g.fingers];
+                let pass = Pass {
+                    changed: mask,
+                    probe,
+                };
+                let o = Out {
+                    links: &mut out.links,
+                    values: &mut out.joint_values,
+                    far: &mut *far,
+                };
+                #[cfg(target_arch = "x86_64")]
+                if std::arch::is_x86_feature_detected!("avx2") {
+                    // SAFETY: the processor has AVX2 (checked just above).
+                    unsafe { avx2::forward(g, dofs, bases, pass, o) };
                 } else {
+                    forward_body(g, dofs, bases, pass, o);
+                }
+                #[cfg(not(target_arch = "x86_64"))]
+                forward_body(g, dofs, bases, pass, o);
+                for (l, _) in flags.iter().enumerate().filter(|(_, c)| **c) {
                     let f = &self.fingers[fi + l];
                     let last = &out.links[f.first_joint + f.joints.len() - 1];
                     out.tips[fi + l] = super::kinematics::tip_frame(f, last);
+                    if probe.is_some() {
+                        far[fi + l] |= MEASURED;
+                    }
                 }
             }
             fi += g.fingers;
@@ -1020,8 +833,8 @@ mod tests {
             for f in [&mut one, &mut together, &mut plain] {
                 hand.set_palm_unchecked(&wrist, f);
             }
-            // Every finger, then three (two of AVX2's first pass, one of its second), then
-            // two (one of each) over the same buffers.
+            // Every finger, then three (two of the group of four), then two (one of the group,
+            // posed alone) over the same buffers.
             let masks = [
                 [true; 5],
                 [false, true, true, false, true],
@@ -1040,13 +853,16 @@ mod tests {
                 let probe = Probe::new(centre, 0.1 * rng.random::<Real>());
                 let (mut far, mut far_plain) = ([u64::MAX; 5], [u64::MAX; 5]);
                 hand.forward_fingers_probed(&mask, &dofs, &mut together, probe, &mut far);
-                // The portable path for the group of five, whatever the processor.
+                // The portable path for the group of four, whatever the processor; the fifth
+                // finger alone.
                 let plan = hand.lanes.as_ref().unwrap_or_else(|| unreachable!());
                 assert_eq!(plan.groups.len(), 1);
-                let bits = mask.iter().rev().fold(0, |m, c| m << 1 | u32::from(*c));
+                let bits = mask[..4]
+                    .iter()
+                    .rev()
+                    .fold(0, |m, c| m << 1 | u32::from(*c));
                 let g = &plan.groups[0];
-                assert_eq!(g.fingers, 5);
-                let bases = plain.bases[..5].to_vec();
+                let bases = plain.bases[..4].to_vec();
                 far_plain.iter_mut().zip(&mask).for_each(|(f, c)| {
                     if *c {
                         *f = 0;
@@ -1062,76 +878,14 @@ mod tests {
                     far: &mut far_plain,
                 };
                 forward_body(g, &dofs, &bases, pass, out);
-                // Every kernel this processor has: the portable lanes' bits.
-                #[cfg(target_arch = "x86_64")]
-                for kernel in 0..3 {
-                    let mut frames = hand.new_frames();
-                    let mut far_k = [0; 5];
-                    fn out<'a>(
-                        frames: &'a mut crate::hand::HandFrames,
-                        far: &'a mut [u64],
-                    ) -> Out<'a> {
-                        Out {
-                            links: &mut frames.links,
-                            values: &mut frames.joint_values,
-                            far,
-                        }
-                    }
-                    let pass = |changed| Pass { changed, probe };
-                    match kernel {
-                        0 if std::arch::is_x86_feature_detected!("avx2") => {
-                            let o = out(&mut frames, &mut far_k);
-                            // SAFETY: the processor has AVX2 (checked just above).
-                            unsafe { avx2::forward::<0>(g, &dofs, &bases, pass(bits & 0xF), o) };
-                            let o = out(&mut frames, &mut far_k);
-                            // SAFETY: as above.
-                            unsafe { avx2::forward::<4>(g, &dofs, &bases, pass(bits & 0xF0), o) };
-                        }
-                        1 if std::arch::is_x86_feature_detected!("avx512f") => {
-                            let o = out(&mut frames, &mut far_k);
-                            // SAFETY: the processor has AVX-512F (checked just above).
-                            unsafe { avx512::forward::<0>(g, &dofs, &bases, pass(bits), o) };
-                        }
-                        _ => continue,
-                    }
-                    for fi in (0..5).filter(|&fi| mask[fi]) {
-                        assert_eq!(far_k[fi], far_plain[fi], "trial {trial}, kernel {kernel}");
-                    }
-                    for (_, f) in hand.fingers.iter().enumerate().filter(|(fi, _)| mask[*fi]) {
-                        let r = f.first_joint..f.first_joint + f.joints.len();
-                        for i in r {
-                            let bits = |t: &Iso3| {
-                                let q = t.rotation.quaternion().coords;
-                                let p = t.translation.vector;
-                                [q[0], q[1], q[2], q[3], p[0], p[1], p[2]].map(Real::to_bits)
-                            };
-                            let (a, b) = (&frames.links[i], &plain.links[i]);
-                            assert_eq!(bits(a), bits(b), "trial {trial}, kernel {kernel}");
-                            assert_eq!(
-                                frames.joint_values[i].to_bits(),
-                                plain.joint_values[i].to_bits()
-                            );
-                        }
-                    }
-                }
                 // The lanes' far links: those of the portable lanes, none where a finger was
                 // posed alone, and each truly beyond the probe (its distance to the segment
                 // in the world, apart, less its radius), every link truly beyond by a
                 // micrometre found (all links of this hand have one capsule but the first).
-                // Posed by a pass of the lanes: at least two fingers of the pass (AVX2's
-                // passes are the fingers 0-3 and 4-7).
-                let avx2_only = cfg!(target_arch = "x86_64")
-                    && !std::arch::is_x86_feature_detected!("avx512f")
-                    && std::arch::is_x86_feature_detected!("avx2");
-                let passes = if avx2_only { [0xF, 0xF0] } else { [0xFF, 0] };
-                let posed = passes
-                    .iter()
-                    .map(|p| bits & p)
-                    .filter(|h| h.count_ones() >= 2)
-                    .fold(0, |m, h| m | h);
+                let alone = bits.count_ones() < 2;
                 for fi in (0..5).filter(|&fi| mask[fi]) {
-                    let lanes = posed & (1 << fi) != 0;
-                    let want_far = if lanes { far_plain[fi] } else { 0 };
+                    let lanes = fi < 4 && !alone;
+                    let want_far = if lanes { far_plain[fi] | MEASURED } else { 0 };
                     assert_eq!(far[fi], want_far, "trial {trial}, finger {fi}");
                     let probe = probe.unwrap_or_else(|| unreachable!());
                     let f = &hand.fingers[fi];
@@ -1156,13 +910,16 @@ mod tests {
                         }
                     }
                 }
-                for (fi, f) in hand.fingers.iter().enumerate() {
+                for (fi, f) in hand.fingers.iter().enumerate().take(4) {
                     if mask[fi] {
                         plain.tips[fi] = super::super::kinematics::tip_frame(
                             f,
                             &plain.links[f.first_joint + f.joints.len() - 1],
                         );
                     }
+                }
+                if mask[4] {
+                    hand.forward_finger_unchecked(4, &dofs, &mut plain);
                 }
                 assert!(same_bits(&one, &together), "trial {trial}, mask {mask:?}");
                 assert!(same_bits(&one, &plain), "trial {trial}, mask {mask:?}");
@@ -1178,7 +935,7 @@ mod tests {
         let hand = human_hand();
         let twist = hand.half_twist.clone();
         assert!(LanePlan::new(&hand.fingers, &twist).is_some());
-        // A finger with one joint fewer.
+        // A finger of the group of four with one joint fewer.
         let mut short = hand.fingers.clone();
         short[1].joints.pop();
         assert!(LanePlan::new(&short, &twist).is_none());

@@ -59,7 +59,7 @@ impl ContactWrenches {
     /// `n + mu (cos(2 pi j / edges) t1 + sin(2 pi j / edges) t2)`, the quarter turns' cosines
     /// and sines exactly 0 and +-1.
     pub fn cone_edge(&self, j: usize, edges: usize) -> [Real; 6] {
-        let (s, c) = if (4 * j).is_multiple_of(edges) {
+        let (s, c) = if (4 * j) % edges == 0 {
             [(0.0, 1.0), (1.0, 0.0), (0.0, -1.0), (-1.0, 0.0)][(4 * j / edges) % 4]
         } else {
             (std::f64::consts::TAU * j as Real / edges as Real).sin_cos()
