@@ -15,7 +15,15 @@
 //! sphere widened by the contact tolerance), the lanes also measure each link's one ball or
 //! capsule against it while its frame is still in registers, so that detection skips the
 //! links beyond without testing them (about 80 vector instructions a pass, against some 110
-//! scalar instructions a link for [`crate::object::Object::gap_exceeds`]).
+//! scalar instructions a link for [`crate::object::Object::gap_exceeds`]). A finger posed
+//! alone has its links measured one at a time by the same operations, so the same bits.
+//!
+//! The AVX2 kernel computes the sines and cosines of a block of joints before chaining their
+//! frames, so that the processor overlaps those independent polynomials with the chain:
+//! 0.353 -> 0.298 us for the hand's forward kinematics. (An AVX-512 kernel posing all five
+//! fingers in one pass saved 4% of the paper's sphere run but cost 3-7% on the cube and
+//! barrel, whose scalar work then ran at a lower clock; two AVX2 registers a value compiled
+//! for AVX-512VL spilled and were slower.)
 
 // Lane-wise arithmetic reads best with lane indices.
 #![allow(clippy::needless_range_loop)]
@@ -176,21 +184,11 @@ impl Group {
                     if let JointFrame::Dh { a, d, theta, .. } = j.frame {
                         (jl.a.0[l], jl.d.0[l], jl.theta.0[l]) = (a, d, theta);
                     }
-                    let core = match j.geometry.as_slice() {
-                        [Geometry::Capsule { a, b, radius }] => Some((a, b, radius)),
-                        [Geometry::Sphere { center, radius }] => Some((center, center, radius)),
-                        _ => None,
-                    };
-                    // What detection relies on for the links of a finger with `MEASURED`.
-                    debug_assert_eq!(core.is_some(), measurable(&j.geometry));
-                    if let Some((a, b, radius)) = core {
-                        let ab = b - a;
-                        let l2 = ab.norm_squared();
+                    if let Some(core) = Core::of(&j.geometry) {
                         for c in 0..3 {
-                            (jl.ca[c].0[l], jl.cab[c].0[l]) = (a[c], ab[c]);
+                            (jl.ca[c].0[l], jl.cab[c].0[l]) = (core.ca[c], core.cab[c]);
                         }
-                        jl.inv_l2.0[l] = if l2 > 0.0 { 1.0 / l2 } else { 0.0 };
-                        jl.cr.0[l] = *radius;
+                        (jl.inv_l2.0[l], jl.cr.0[l]) = (core.inv_l2, core.cr);
                         jl.geom |= 1 << l;
                     }
                     (jl.cb.0[l], jl.sb.0[l]) = half_twist[f.first_joint + k];
@@ -239,6 +237,76 @@ fn sin_cos(x: L) -> (L, L) {
         }
     }
     out
+}
+
+/// A link's one ball or capsule as a probe measures it: its core segment from `ca` along
+/// `cab` (link frame), `1 / |cab|^2` (0 for a ball) and its radius.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Core {
+    ca: Vec3,
+    cab: Vec3,
+    inv_l2: Real,
+    cr: Real,
+}
+
+impl Core {
+    /// The core of [`measurable`] geometry.
+    pub(crate) fn of(geometry: &[Geometry]) -> Option<Core> {
+        let (a, b, radius) = match geometry {
+            [Geometry::Capsule { a, b, radius }] => (a, b, radius),
+            [Geometry::Sphere { center, radius }] => (center, center, radius),
+            _ => return None,
+        };
+        let ab = b - a;
+        let l2 = ab.norm_squared();
+        Some(Core {
+            ca: *a,
+            cab: ab,
+            inv_l2: if l2 > 0.0 { 1.0 / l2 } else { 0.0 },
+            cr: *radius,
+        })
+    }
+
+    /// Whether this core at link frame `t` lies beyond the probe: [`probe_far`]'s operations
+    /// for one link (the same bits as a lane's).
+    #[inline]
+    fn far(&self, t: &Iso3, probe: &Probe) -> bool {
+        let q = t.rotation.quaternion();
+        let (w, ux, uy, uz) = (q.w, q.i, q.j, q.k);
+        let p = &t.translation.vector;
+        let v = [
+            probe.center.x - p.x,
+            probe.center.y - p.y,
+            probe.center.z - p.z,
+        ];
+        let (sx, sy, sz) = (
+            2.0 * (uy * v[2] - uz * v[1]),
+            2.0 * (uz * v[0] - ux * v[2]),
+            2.0 * (ux * v[1] - uy * v[0]),
+        );
+        let local = [
+            v[0] - w * sx + (uy * sz - uz * sy),
+            v[1] - w * sy + (uz * sx - ux * sz),
+            v[2] - w * sz + (ux * sy - uy * sx),
+        ];
+        let ac = [
+            local[0] - self.ca.x,
+            local[1] - self.ca.y,
+            local[2] - self.ca.z,
+        ];
+        let along = ac[0] * self.cab.x + ac[1] * self.cab.y + ac[2] * self.cab.z;
+        // `max` then `min` as the lanes do (`clamp` would keep a NaN).
+        #[allow(clippy::manual_clamp)]
+        let tt = (along * self.inv_l2).max(0.0).min(1.0);
+        let d = [
+            ac[0] - self.cab.x * tt,
+            ac[1] - self.cab.y * tt,
+            ac[2] - self.cab.z * tt,
+        ];
+        let d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+        let reach = self.cr + probe.radius;
+        d2 > reach * reach
+    }
 }
 
 /// Set in a finger's word of [`Hand::forward_fingers_probed`]'s `far` when the lanes measured
@@ -707,7 +775,7 @@ impl Hand {
         while fi < self.fingers.len() {
             let Some(g) = next.next_if(|g| g.first == fi) else {
                 if changed[fi] {
-                    self.forward_finger_unchecked(fi, dofs, out);
+                    self.forward_finger_probed(fi, dofs, out, probe, far);
                 }
                 fi += 1;
                 continue;
@@ -717,7 +785,7 @@ impl Hand {
             if mask.count_ones() < 2 {
                 // One finger costs less alone than a pass of the lanes.
                 for (l, _) in flags.iter().enumerate().filter(|(_, c)| **c) {
-                    self.forward_finger_unchecked(fi + l, dofs, out);
+                    self.forward_finger_probed(fi + l, dofs, out, probe, far);
                 }
             } else {
                 let bases = &out.bases[fi..fi + g.fingers];
@@ -750,6 +818,33 @@ impl Hand {
             }
             fi += g.fingers;
         }
+    }
+
+    /// [`Hand::forward_finger_unchecked`], and with a probe its links measured as the lanes
+    /// measure theirs (the same bits), into `far[fi]` with [`MEASURED`].
+    fn forward_finger_probed(
+        &self,
+        fi: usize,
+        dofs: &[Real],
+        out: &mut super::HandFrames,
+        probe: Option<Probe>,
+        far: &mut [u64],
+    ) {
+        self.forward_finger_unchecked(fi, dofs, out);
+        let Some(probe) = probe else { return };
+        let first = self.fingers[fi].first_joint;
+        let n = self.fingers[fi].joints.len().min(63);
+        let mut word = MEASURED;
+        for (k, (core, link)) in self.cores[first..first + n]
+            .iter()
+            .zip(&out.links[first..first + n])
+            .enumerate()
+        {
+            if let Some(core) = core {
+                word |= u64::from(core.far(link, &probe)) << k;
+            }
+        }
+        far[fi] = word;
     }
 
     /// Every finger posed (see [`Hand::forward_fingers_unchecked`]).
@@ -882,13 +977,21 @@ mod tests {
                 // posed alone, and each truly beyond the probe (its distance to the segment
                 // in the world, apart, less its radius), every link truly beyond by a
                 // micrometre found (all links of this hand have one capsule but the first).
+                // Fingers posed alone are measured one link at a time: the lanes' bits.
                 let alone = bits.count_ones() < 2;
                 for fi in (0..5).filter(|&fi| mask[fi]) {
                     let lanes = fi < 4 && !alone;
-                    let want_far = if lanes { far_plain[fi] | MEASURED } else { 0 };
-                    assert_eq!(far[fi], want_far, "trial {trial}, finger {fi}");
                     let probe = probe.unwrap_or_else(|| unreachable!());
                     let f = &hand.fingers[fi];
+                    let one_by_one = (0..f.joints.len()).fold(MEASURED, |w, k| {
+                        let i = f.first_joint + k;
+                        let far = hand.cores[i].is_some_and(|c| c.far(&one.links[i], &probe));
+                        w | u64::from(far) << k
+                    });
+                    if lanes {
+                        assert_eq!(far_plain[fi] | MEASURED, one_by_one, "trial {trial}");
+                    }
+                    assert_eq!(far[fi], one_by_one, "trial {trial}, finger {fi}");
                     for (k, j) in f.joints.iter().enumerate() {
                         let [Geometry::Capsule { a, b, radius }] = j.geometry.as_slice() else {
                             assert_eq!(far[fi] >> k & 1, 0);
@@ -905,7 +1008,7 @@ mod tests {
                         seen[(far[fi] >> k & 1) as usize] += 1;
                         if far[fi] >> k & 1 == 1 {
                             assert!(beyond > -1e-12, "trial {trial}, finger {fi}, joint {k}");
-                        } else if lanes && !dofs.iter().any(|d| !d.is_finite() || d.abs() > 1e5) {
+                        } else if !dofs.iter().any(|d| !d.is_finite() || d.abs() > 1e5) {
                             assert!(beyond < 1e-6, "trial {trial}, finger {fi}, joint {k}");
                         }
                     }

@@ -186,6 +186,8 @@ pub struct Hand {
     half_twist: Vec<(Real, Real)>,
     /// The joints by lane, when the fingers can be posed together ([`lanes`]).
     lanes: Option<lanes::LanePlan>,
+    /// Per joint (flat order): its link's one ball or capsule, measured against a probe.
+    cores: Vec<Option<lanes::Core>>,
     /// The driven variables' limits, lower then upper, for [`Hand::clamp_dofs`].
     limits: [Vec<Real>; 2],
 }
@@ -385,6 +387,9 @@ impl Hand {
             })
             .collect::<Vec<_>>();
         let lanes = lanes::LanePlan::new(&fingers, &half_twist);
+        let cores = (fingers.iter().flat_map(|f| f.joints.iter()))
+            .map(|j| lanes::Core::of(&j.geometry))
+            .collect();
         let limits = [
             dofs.iter().map(|d| d.min).collect(),
             dofs.iter().map(|d| d.max).collect(),
@@ -397,6 +402,7 @@ impl Hand {
             joint_count: first,
             half_twist,
             lanes,
+            cores,
             limits,
         })
     }
