@@ -100,8 +100,7 @@ fn joint_transform_fast(frame: &JointFrame, q: Real, (cb, sb): (Real, Real)) -> 
 /// rotation of the joint's translation `(a cos, a sin, d)` by `t`'s quaternion
 /// (`v + w s + u x s` with `s = 2 u x v`), without nalgebra's general isometry product.
 #[inline]
-fn dh_step(t: &Iso3, a: Real, d: Real, angle: Real, (cb, sb): (Real, Real)) -> Iso3 {
-    let (sh, ch) = crate::math::sin_cos(angle * 0.5);
+fn dh_step(t: &Iso3, a: Real, d: Real, (sh, ch): (Real, Real), (cb, sb): (Real, Real)) -> Iso3 {
     let (ct, st) = (ch * ch - sh * sh, 2.0 * sh * ch);
     let (jw, jx, jy, jz) = (ch * cb, ch * sb, sh * sb, sh * cb);
     let r = t.rotation.quaternion();
@@ -209,21 +208,35 @@ impl Hand {
         let range = f.first_joint..f.first_joint + f.joints.len();
         let mut t = out.bases[finger];
         // One slice per output, so the loop indexes nothing. (A joint's axis and origin are
-        // not stored: [`Hand::joint_axis`] derives them from the frame before it.)
-        for (((j, value), link), twist) in f
-            .joints
-            .iter()
-            .zip(&mut out.joint_values[range.clone()])
-            .zip(&mut out.links[range.clone()])
-            .zip(&self.half_twist[range])
-        {
-            let q = j.drive.offset + j.drive.ratio * dofs[j.drive.dof];
-            t = match &j.frame {
-                JointFrame::Dh { a, d, theta, .. } => dh_step(&t, *a, *d, theta + q, *twist),
-                frame => t * joint_transform_fast(frame, q, *twist),
-            };
-            *value = q;
-            *link = t;
+        // not stored: [`Hand::joint_axis`] derives them from the frame before it.) The joint
+        // values and the DH joints' half-angle sines and cosines a block of joints ahead of
+        // the chain, so that the processor overlaps them with it.
+        const BLOCK: usize = 4;
+        let joints = (f.joints.chunks(BLOCK))
+            .zip(out.joint_values[range.clone()].chunks_mut(BLOCK))
+            .zip(out.links[range.clone()].chunks_mut(BLOCK))
+            .zip(self.half_twist[range].chunks(BLOCK));
+        for (((joints, values), links), twists) in joints {
+            let mut half = [(0.0, 1.0); BLOCK];
+            for ((j, value), h) in joints.iter().zip(values.iter_mut()).zip(&mut half) {
+                *value = j.drive.offset + j.drive.ratio * dofs[j.drive.dof];
+                if let JointFrame::Dh { theta, .. } = &j.frame {
+                    *h = crate::math::sin_cos((theta + *value) * 0.5);
+                }
+            }
+            for ((((j, value), link), twist), h) in joints
+                .iter()
+                .zip(values.iter())
+                .zip(links)
+                .zip(twists)
+                .zip(half)
+            {
+                t = match &j.frame {
+                    JointFrame::Dh { a, d, .. } => dh_step(&t, *a, *d, h, *twist),
+                    frame => t * joint_transform_fast(frame, *value, *twist),
+                };
+                *link = t;
+            }
         }
         out.tips[finger] = tip_frame(f, &t);
     }
