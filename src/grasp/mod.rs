@@ -591,8 +591,9 @@ impl Problem for GraspProblem {
         self.evaluate_noted(x, f, ws).0
     }
     fn evaluate_noted(&self, x: &[Real], f: &mut [Real], ws: &mut Workspace) -> (Real, u64) {
-        ws.dofs.copy_from_slice(&x[..self.hand.dof_count()]);
-        let clamped = self.hand.clamp_dofs(&mut ws.dofs);
+        let clamped = self
+            .hand
+            .clamp_dofs_into(&x[..self.hand.dof_count()], &mut ws.dofs);
         let wrist = self.decode_wrist(x);
         let copts = self.contact_options();
         match self.settings.contacts {

@@ -192,6 +192,18 @@ pub struct Hand {
     limits: [Vec<Real>; 2],
 }
 
+/// `clamp` without its check of the limits (`min <= max` holds by construction), as two
+/// selects: `x` below `lo` or NaN gives `lo`, which is at most `hi`.
+#[inline(always)]
+fn clamp_dof(x: Real, lo: Real, hi: Real) -> Real {
+    let a = if x >= lo { x } else { lo };
+    if a <= hi {
+        a
+    } else {
+        hi
+    }
+}
+
 /// A hand configuration: driven variables (rad) and the wrist pose (world from palm).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct HandPose {
@@ -290,20 +302,33 @@ impl Hand {
     /// assert_eq!(dofs[1], hand.dofs()[1].min);
     /// ```
     pub fn clamp_dofs(&self, dofs: &mut [Real]) -> bool {
-        // `clamp` without its check of the limits (`min <= max` holds by construction), as
-        // selects over the limits' own arrays, the changed bits or-ed together; NaN fails
-        // `x >= min`.
-        let [lo, hi] = &self.limits;
-        let n = dofs.len().min(lo.len());
-        let (dofs, lo, hi) = (&mut dofs[..n], &lo[..n], &hi[..n]);
         let mut changed = 0u64;
-        for i in 0..n {
-            let x = dofs[i];
-            // Two selects (`x` below `lo` or NaN: `lo`, which is at most `hi`).
-            let a = if x >= lo[i] { x } else { lo[i] };
-            let c = if a <= hi[i] { a } else { hi[i] };
+        for x in dofs.iter_mut().zip(&self.limits[0]).zip(&self.limits[1]) {
+            let ((x, lo), hi) = x;
+            let c = clamp_dof(*x, *lo, *hi);
             changed |= c.to_bits() ^ x.to_bits();
-            dofs[i] = c;
+            *x = c;
+        }
+        changed != 0
+    }
+
+    /// [`Hand::clamp_dofs`] of `src` written to `dst` (the first of their common length),
+    /// without copying `src` there first; true when any changed.
+    ///
+    /// ```
+    /// let hand = graspswarm::hand::human::human_hand();
+    /// let src = vec![1e3; hand.dof_count()];
+    /// let mut dst = vec![0.0; hand.dof_count()];
+    /// assert!(hand.clamp_dofs_into(&src, &mut dst));
+    /// assert_eq!(dst[0], hand.dofs()[0].max);
+    /// ```
+    pub fn clamp_dofs_into(&self, src: &[Real], dst: &mut [Real]) -> bool {
+        let mut changed = 0u64;
+        let limits = self.limits[0].iter().zip(&self.limits[1]);
+        for ((x, d), (lo, hi)) in src.iter().zip(dst.iter_mut()).zip(limits) {
+            let c = clamp_dof(*x, *lo, *hi);
+            changed |= c.to_bits() ^ x.to_bits();
+            *d = c;
         }
         changed != 0
     }
@@ -412,9 +437,9 @@ impl Hand {
 mod tests {
     use super::*;
 
-    /// `clamp_dofs` is `f64::clamp` with NaN sent to the lower limit, value by value, to the
-    /// bit (signed zeros, infinities, the limits themselves), and reports a change exactly
-    /// where a bit changed.
+    /// `clamp_dofs` (and `clamp_dofs_into`) is `f64::clamp` with NaN sent to the lower limit,
+    /// value by value, to the bit (signed zeros, infinities, the limits themselves), and
+    /// reports a change exactly where a bit changed.
     #[test]
     fn clamping_is_clamp_to_the_bit() {
         let hand = human::human_hand();
@@ -436,6 +461,9 @@ mod tests {
                 let mut dofs = hand.zero_pose().dofs;
                 let before = dofs.clone();
                 dofs[i] = v;
+                // Clamped into another buffer: the same bits and report.
+                let mut into = vec![7.0; dofs.len()];
+                let changed_into = hand.clamp_dofs_into(&dofs, &mut into);
                 let want = if v.is_nan() {
                     d.min
                 } else {
@@ -447,6 +475,11 @@ mod tests {
                 for j in (0..dofs.len()).filter(|&j| j != i) {
                     assert_eq!(dofs[j].to_bits(), before[j].to_bits());
                 }
+                assert_eq!(changed_into, changed);
+                assert!(into
+                    .iter()
+                    .zip(&dofs)
+                    .all(|(a, b)| a.to_bits() == b.to_bits()));
             }
         }
     }
