@@ -272,41 +272,62 @@ impl Core {
     #[inline]
     fn far(&self, t: &Iso3, probe: &Probe) -> bool {
         let q = t.rotation.quaternion();
-        let (w, ux, uy, uz) = (q.w, q.i, q.j, q.k);
         let p = &t.translation.vector;
-        let v = [
-            probe.center.x - p.x,
-            probe.center.y - p.y,
-            probe.center.z - p.z,
-        ];
-        let (sx, sy, sz) = (
-            2.0 * (uy * v[2] - uz * v[1]),
-            2.0 * (uz * v[0] - ux * v[2]),
-            2.0 * (ux * v[1] - uy * v[0]),
+        let frame = ([q.w, q.i, q.j, q.k], [p.x, p.y, p.z]);
+        let core = (
+            [self.ca.x, self.ca.y, self.ca.z],
+            [self.cab.x, self.cab.y, self.cab.z],
         );
-        let local = [
-            v[0] - w * sx + (uy * sz - uz * sy),
-            v[1] - w * sy + (uz * sx - ux * sz),
-            v[2] - w * sz + (ux * sy - uy * sx),
-        ];
-        let ac = [
-            local[0] - self.ca.x,
-            local[1] - self.ca.y,
-            local[2] - self.ca.z,
-        ];
-        let along = ac[0] * self.cab.x + ac[1] * self.cab.y + ac[2] * self.cab.z;
         // `max` then `min` as the lanes do (`clamp` would keep a NaN).
         #[allow(clippy::manual_clamp)]
-        let tt = (along * self.inv_l2).max(0.0).min(1.0);
-        let d = [
-            ac[0] - self.cab.x * tt,
-            ac[1] - self.cab.y * tt,
-            ac[2] - self.cab.z * tt,
-        ];
-        let d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+        let unit = |t: Real| t.max(0.0).min(1.0);
+        let c = &probe.center;
+        let d2 = core_distance2(frame, [c.x, c.y, c.z], core, self.inv_l2, unit);
         let reach = self.cr + probe.radius;
         d2 > reach * reach
     }
+}
+
+/// The squared distance from the world point `center` to a link's core segment (from `ca`
+/// along `cab`, link frame; `inv_l2` is `1 / |cab|^2`, 0 for a ball) at the link frame
+/// `(w, x, y, z), p`: the centre into the link frame by the conjugate rotation
+/// (`v - w s + u x s` with `s = 2 u x v`), the closest point's parameter `unit`-clamped. One
+/// value or a lane of each (the same operations, so the same bits).
+#[inline(always)]
+fn core_distance2<T>(
+    ([w, ux, uy, uz], p): ([T; 4], [T; 3]),
+    center: [T; 3],
+    (ca, cab): ([T; 3], [T; 3]),
+    inv_l2: T,
+    unit: impl Fn(T) -> T,
+) -> T
+where
+    T: Copy
+        + std::ops::Add<T, Output = T>
+        + std::ops::Sub<T, Output = T>
+        + std::ops::Mul<T, Output = T>,
+    Real: std::ops::Mul<T, Output = T>,
+{
+    let v = [center[0] - p[0], center[1] - p[1], center[2] - p[2]];
+    let (sx, sy, sz) = (
+        2.0 * (uy * v[2] - uz * v[1]),
+        2.0 * (uz * v[0] - ux * v[2]),
+        2.0 * (ux * v[1] - uy * v[0]),
+    );
+    let local = [
+        v[0] - w * sx + (uy * sz - uz * sy),
+        v[1] - w * sy + (uz * sx - ux * sz),
+        v[2] - w * sz + (ux * sy - uy * sx),
+    ];
+    let ac = [local[0] - ca[0], local[1] - ca[1], local[2] - ca[2]];
+    let along = ac[0] * cab[0] + ac[1] * cab[1] + ac[2] * cab[2];
+    let tt = unit(along * inv_l2);
+    let d = [
+        ac[0] - cab[0] * tt,
+        ac[1] - cab[1] * tt,
+        ac[2] - cab[2] * tt,
+    ];
+    d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
 }
 
 /// Set in a finger's word of [`Hand::forward_fingers_probed`]'s `far` when the lanes measured
@@ -352,32 +373,14 @@ impl Probe {
 /// `s = 2 u x v`), the squared distance to the core segment against the squared reach.
 #[inline(always)]
 fn probe_far(j: &JointLanes, t: &FrameLanes, probe: &Probe) -> u32 {
-    let v = [
-        L::splat(probe.center.x) - t.p[0],
-        L::splat(probe.center.y) - t.p[1],
-        L::splat(probe.center.z) - t.p[2],
-    ];
-    let (w, ux, uy, uz) = (t.w, t.x, t.y, t.z);
-    let (sx, sy, sz) = (
-        2.0 * (uy * v[2] - uz * v[1]),
-        2.0 * (uz * v[0] - ux * v[2]),
-        2.0 * (ux * v[1] - uy * v[0]),
-    );
-    let local = [
-        v[0] - w * sx + (uy * sz - uz * sy),
-        v[1] - w * sy + (uz * sx - ux * sz),
-        v[2] - w * sz + (ux * sy - uy * sx),
-    ];
-    let ac = [local[0] - j.ca[0], local[1] - j.ca[1], local[2] - j.ca[2]];
-    let along = ac[0] * j.cab[0] + ac[1] * j.cab[1] + ac[2] * j.cab[2];
-    let tt = (along * j.inv_l2).map2(L::splat(0.0), Real::max);
-    let tt = tt.map2(L::splat(1.0), Real::min);
-    let d = [
-        ac[0] - j.cab[0] * tt,
-        ac[1] - j.cab[1] * tt,
-        ac[2] - j.cab[2] * tt,
-    ];
-    let d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    let c = probe.center;
+    let center = [L::splat(c.x), L::splat(c.y), L::splat(c.z)];
+    let unit = |t: L| {
+        t.map2(L::splat(0.0), Real::max)
+            .map2(L::splat(1.0), Real::min)
+    };
+    let frame = ([t.w, t.x, t.y, t.z], t.p);
+    let d2 = core_distance2(frame, center, (j.ca, j.cab), j.inv_l2, unit);
     let reach = j.cr + probe.radius;
     d2.gt_mask(reach * reach) & j.geom
 }
