@@ -250,13 +250,16 @@ pub(crate) struct Core {
 }
 
 impl Core {
-    /// The core of [`measurable`] geometry.
+    /// The core of [`measurable`] geometry (what detection relies on for the links of a
+    /// finger with [`MEASURED`]).
     pub(crate) fn of(geometry: &[Geometry]) -> Option<Core> {
-        let (a, b, radius) = match geometry {
-            [Geometry::Capsule { a, b, radius }] => (a, b, radius),
-            [Geometry::Sphere { center, radius }] => (center, center, radius),
-            _ => return None,
+        let core = match geometry {
+            [Geometry::Capsule { a, b, radius }] => Some((a, b, radius)),
+            [Geometry::Sphere { center, radius }] => Some((center, center, radius)),
+            _ => None,
         };
+        debug_assert_eq!(core.is_some(), measurable(geometry));
+        let (a, b, radius) = core?;
         let ab = b - a;
         let l2 = ab.norm_squared();
         Some(Core {
