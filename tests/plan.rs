@@ -186,7 +186,7 @@ fn paper_mode_reuses_unchanged_fingers_exactly() {
                 l + (u - l) * rnd()
             })
             .collect();
-        let mut checked = 0;
+        let (mut checked, mut screened) = (0, 0);
         for step in 0..80 {
             match step % 4 {
                 // One finger's variables redrawn.
@@ -221,15 +221,39 @@ fn paper_mode_reuses_unchanged_fingers_exactly() {
             assert_eq!(cv.to_bits(), fresh_cv.to_bits(), "{object} step {step}");
             assert_eq!(f[0].to_bits(), fresh_f[0].to_bits(), "{object} step {step}");
             assert_eq!(note, fresh_note, "{object} step {step}");
+            // The screen gives the evaluation's note (never "none", 0) exactly when
+            // regenerating from it changes `x`, in a used workspace or a fresh one, and the
+            // evaluation after it is unchanged.
+            let mut y = x.clone();
+            let mut draws = <graspswarm::mopso::SwarmRng as rand::SeedableRng>::seed_from_u64(1);
+            let redraws = p.regenerate_noted(&mut y, note, &mut p.new_workspace(), &mut draws);
+            let expected = (redraws && note != 0).then_some(note);
+            assert_eq!(
+                p.screen(&x, &mut p.new_workspace()),
+                expected,
+                "{object} {step}"
+            );
+            assert_eq!(p.screen(&x, &mut used), expected, "{object} step {step}");
+            screened += usize::from(expected.is_some());
+            let mut again = [0.0];
+            let (cv2, note2) = p.evaluate_noted(&x, &mut again, &mut used);
+            assert_eq!(
+                (cv2.to_bits(), note2),
+                (cv.to_bits(), note),
+                "{object} {step}"
+            );
+            assert_eq!(again[0].to_bits(), f[0].to_bits(), "{object} step {step}");
             let (g, h) = (p.grasp(&x, &mut used), p.grasp(&x, &mut p.new_workspace()));
             assert_eq!(g.contacts, h.contacts, "{object} step {step}");
             checked += usize::from(!g.contacts.is_empty());
         }
         assert!(checked > 0, "{object}: some evaluations touched the object");
+        assert!(screened > 0, "{object}: some evaluations penetrated");
     }
 }
 
-/// The grasp problem without its notes: regeneration finds the penetrating fingers again.
+/// The grasp problem without its notes and its screen: every row is evaluated in full, and
+/// regeneration finds the penetrating fingers again.
 struct WithoutNotes(GraspProblem);
 
 impl Problem for WithoutNotes {
@@ -264,8 +288,9 @@ impl Problem for WithoutNotes {
 
 #[test]
 fn regeneration_from_the_evaluations_notes_changes_nothing() {
-    // The paper's PSO regenerates colliding fingers from what each evaluation noted; with the
-    // notes ignored it detects the collisions again: the runs must be identical.
+    // The paper's PSO regenerates colliding fingers from what each evaluation noted, or the
+    // screen found (without the metrics); with neither, every row is evaluated in full and
+    // its collisions detected again: the runs must be identical.
     for object in ["sphere", "cube"] {
         let p = problem(object, ContactMode::Paper, &["stability"]);
         let d = Driver::new(Termination::iterations(20));

@@ -610,7 +610,7 @@ impl Problem for GraspProblem {
         // What `regenerate` would find for `x`: valid only when the evaluation used `x`
         // unclamped (regeneration poses the hand from `x` as it is).
         let note = if self.settings.contacts == ContactMode::Paper && !clamped {
-            penetration_note(&ws.report)
+            penetration_note(ws.report.penetrations.iter())
         } else {
             0
         };
@@ -661,6 +661,34 @@ impl Problem for GraspProblem {
             violation += 1e-4 * d;
         }
         (violation, note)
+    }
+    /// `paper` mode: pose `x` and detect its contacts; when a finger with variables
+    /// penetrates, the note [`Problem::evaluate_noted`] gives (the regeneration redraws that
+    /// finger, so its metrics and violation are not computed). Most evaluations of the
+    /// paper's PSO end that way (84% on the sphere).
+    fn screen(&self, x: &[Real], ws: &mut Workspace) -> Option<u64> {
+        if self.settings.contacts != ContactMode::Paper {
+            return None;
+        }
+        // A clamped `x` gets no note (its regeneration poses `x` as it is).
+        if self
+            .hand
+            .clamp_dofs_into(&x[..self.hand.dof_count()], &mut ws.dofs)
+        {
+            return None;
+        }
+        let wrist = self.decode_wrist(x);
+        self.pose_paper_parts(&wrist, &self.contact_options(), ws);
+        let note = penetration_note(finger_penetrations(&ws.posed.fingers));
+        let redraws = (0..NOTE_SLOTS)
+            .map(|k| ((note >> (4 * k)) & 0xF) as usize)
+            .take_while(|&slot| slot != 0)
+            .any(|slot| {
+                self.finger_dofs
+                    .get(slot - 1)
+                    .is_some_and(|d| !d.is_empty())
+            });
+        redraws.then_some(note)
     }
     fn regenerate(&self, x: &mut [Real], ws: &mut Workspace, rng: &mut SwarmRng) -> bool {
         if self.settings.contacts != ContactMode::Paper {
@@ -775,12 +803,19 @@ fn sum_by_selection(gaps: &[Real], tol: Real, k: usize) -> Real {
     sum
 }
 
+/// The fingers' penetrations in the order [`ContactReport::assemble`] gives them (the pads'
+/// first, then the links' by finger; the palm's name no finger).
+fn finger_penetrations(fingers: &[FingerReport]) -> impl Iterator<Item = &LinkHit> {
+    let pads = fingers.iter().filter_map(|f| f.tip_penetration.as_ref());
+    pads.chain(fingers.iter().flat_map(|f| &f.penetrations))
+}
+
 /// The fingers of the penetrating links in report order, as a note for
 /// [`GraspProblem::regenerate_noted`]; 0 (no note) when they do not fit.
-fn penetration_note(report: &ContactReport) -> u64 {
+fn penetration_note<'a>(penetrations: impl Iterator<Item = &'a LinkHit>) -> u64 {
     let mut note = NOTE_VALID;
     let mut k = 0;
-    for hit in &report.penetrations {
+    for hit in penetrations {
         let Some(finger) = hit_finger(hit) else {
             continue;
         };
@@ -798,6 +833,14 @@ impl GraspProblem {
     /// only the fingers whose variables changed since the workspace last posed the hand (all
     /// of them when the wrist moved) and the palm when the wrist moved.
     fn pose_paper(&self, wrist: &Iso3, copts: &ContactOptions, ws: &mut Workspace) {
+        self.pose_paper_parts(wrist, copts, ws);
+        let p = &ws.posed;
+        ws.report.assemble(&p.fingers, &p.palm, &p.palm_touch);
+    }
+
+    /// [`GraspProblem::pose_paper`] without assembling the report: the frames and the
+    /// finger and palm reports in `ws.posed` (`ws.report` is left as it was).
+    fn pose_paper_parts(&self, wrist: &Iso3, copts: &ContactOptions, ws: &mut Workspace) {
         let p = &mut ws.posed;
         let moved = !p.valid || p.wrist != *wrist;
         if moved {
@@ -824,7 +867,6 @@ impl GraspProblem {
         p.dofs.copy_from_slice(&ws.dofs);
         p.wrist = *wrist;
         p.valid = true;
-        ws.report.assemble(&p.fingers, &p.palm, &p.palm_touch);
     }
 
     /// Redraw every driven variable of `finger` uniformly within its range (the paper's

@@ -65,6 +65,16 @@ pub trait Problem: Sync {
     fn evaluate_noted(&self, x: &[Real], f: &mut [Real], ws: &mut Self::Workspace) -> (Real, u64) {
         (self.evaluate(x, f, ws), 0)
     }
+    /// Screen `x` before evaluating it where a regeneration may follow: the note
+    /// [`Problem::evaluate_noted`] would return for `x`, found without computing the
+    /// objectives, when part of an evaluation shows that `x` is infeasible and that
+    /// [`Problem::regenerate_noted`] with that note changes it (so the objectives would be
+    /// thrown away). `None` when the problem cannot tell that cheaply; the default. The
+    /// workspace may keep what the screen found for the evaluation or regeneration after it;
+    /// results must not depend on whether a problem screens.
+    fn screen(&self, _x: &[Real], _ws: &mut Self::Workspace) -> Option<u64> {
+        None
+    }
     /// [`Problem::regenerate`] given the note [`Problem::evaluate_noted`] returned for `x`
     /// (in the same workspace, just before, so a problem may keep in it what the evaluation
     /// found; results must not depend on whether it does). It
@@ -169,8 +179,10 @@ pub fn evaluate_batch_noted<P: Problem>(
 /// [`evaluate_batch_noted`] with the paper PSO's Step 5 for every row: while a row is
 /// infeasible (at most `attempts` times), [`Problem::regenerate_noted`] redraws it from its own
 /// generator (seeded by `seeds[row]`) and it is evaluated again, in the workspace of its first
-/// evaluation. Rows stay independent, so the result does not depend on the number of threads.
-/// Returns the number of extra evaluations.
+/// evaluation. A row [`Problem::screen`] shows will be regenerated is regenerated without
+/// being evaluated in full first (with the same draws and result as after a full evaluation;
+/// still counted as an evaluation). Rows stay independent, so the result does not depend on
+/// the number of threads. Returns the number of extra evaluations.
 #[allow(clippy::too_many_arguments)]
 pub fn evaluate_batch_regenerating<P: Problem>(
     problem: &P,
@@ -187,25 +199,40 @@ pub fn evaluate_batch_regenerating<P: Problem>(
     let n = problem.num_variables();
     let m = problem.num_objectives();
     let rows = cv.len();
-    let run =
-        |x: &mut [Real], f: &mut [Real], cv: &mut [Real], notes: &mut [u64], seeds: &[u64]| {
-            let mut ws = problem.new_workspace();
-            let mut extra = 0;
-            for (i, ((c, note), seed)) in cv.iter_mut().zip(notes.iter_mut()).zip(seeds).enumerate()
-            {
-                let (xi, fi) = (&mut x[i * n..(i + 1) * n], &mut f[i * m..(i + 1) * m]);
-                (*c, *note) = problem.evaluate_noted(xi, fi, &mut ws);
-                let mut rng = super::SwarmRng::seed_from_u64(*seed);
-                for _ in 0..attempts {
-                    if *c <= 0.0 || !problem.regenerate_noted(xi, *note, &mut ws, &mut rng) {
-                        break;
+    let run = |x: &mut [Real],
+               f: &mut [Real],
+               cv: &mut [Real],
+               notes: &mut [u64],
+               seeds: &[u64]| {
+        let mut ws = problem.new_workspace();
+        let mut extra = 0;
+        for (i, ((c, note), seed)) in cv.iter_mut().zip(notes.iter_mut()).zip(seeds).enumerate() {
+            let (xi, fi) = (&mut x[i * n..(i + 1) * n], &mut f[i * m..(i + 1) * m]);
+            let mut rng = super::SwarmRng::seed_from_u64(*seed);
+            let mut left = attempts;
+            loop {
+                // A row the problem can tell will be regenerated is not evaluated in
+                // full first (the same draws, the same result).
+                if left > 0 {
+                    if let Some(seen) = problem.screen(xi, &mut ws) {
+                        if problem.regenerate_noted(xi, seen, &mut ws, &mut rng) {
+                            left -= 1;
+                            extra += 1;
+                            continue;
+                        }
                     }
-                    (*c, *note) = problem.evaluate_noted(xi, fi, &mut ws);
-                    extra += 1;
                 }
+                (*c, *note) = problem.evaluate_noted(xi, fi, &mut ws);
+                if left == 0 || *c <= 0.0 || !problem.regenerate_noted(xi, *note, &mut ws, &mut rng)
+                {
+                    break;
+                }
+                left -= 1;
+                extra += 1;
             }
-            extra
-        };
+        }
+        extra
+    };
     if threads <= 1 || rows < 2 {
         return run(x, f, cv, notes, seeds);
     }
