@@ -153,7 +153,9 @@ fn per_finger_reports_assemble_into_the_whole_hands() {
     // same order, over random poses that touch, penetrate and miss; so too when the lanes
     // that pose the fingers have found the links beyond the object's bounding sphere (which
     // detection then skips).
-    use graspswarm::contact::{detect_fingers_into, detect_palm_into, ContactReport, FingerReport};
+    use graspswarm::contact::{
+        detect_fingers_into, detect_palm_into, screen_fingers_into, ContactReport, FingerReport,
+    };
     use graspswarm::mopso::SwarmRng;
     use rand::{RngExt, SeedableRng};
     let hand = human_hand();
@@ -164,7 +166,7 @@ fn per_finger_reports_assemble_into_the_whole_hands() {
     let (mut palm, mut palm_touch) = (Vec::new(), Vec::new());
     let mut assembled = ContactReport::default();
     let mut seen = [0usize; 3];
-    let mut skipped = 0;
+    let (mut skipped, mut stopped_early) = (0, 0);
     for (name, at) in [
         ("sphere", Vec3::new(0.08, 0.0, 0.07)),
         ("cube", Vec3::new(0.14, 0.0, 0.07)),
@@ -204,6 +206,34 @@ fn per_finger_reports_assemble_into_the_whole_hands() {
             detect_fingers_into(&hand, &frames, &obj, &opts, (&all, &far), &mut fingers);
             assembled.assemble(&fingers, &palm, &palm_touch);
             assert_eq!(assembled, whole, "{name}");
+            // Screened (each finger may stop at its first penetration): the fingers that stop
+            // are those that penetrate, each report then holds that first penetration (the
+            // pad's, else its first link's), and every other finger's report is complete.
+            let full = fingers.clone();
+            let stop = (1u64 << all.len()) - 1;
+            let mut screened = vec![FingerReport::default(); all.len()];
+            let stopped = screen_fingers_into(
+                &hand,
+                &frames,
+                &obj,
+                &opts,
+                (&all, &far),
+                stop,
+                &mut screened,
+            );
+            for (fi, (s, f)) in screened.iter().zip(&full).enumerate() {
+                let first = f.tip_penetration.or(f.penetrations.first().copied());
+                assert_eq!(stopped & (1 << fi) != 0, first.is_some(), "{name} {fi}");
+                if first.is_some() {
+                    assert_eq!(s.tip_penetration.or(s.penetrations.first().copied()), first);
+                    assert!(
+                        s.penetrations.len() <= 1 && s.tip_gap.to_bits() == f.tip_gap.to_bits()
+                    );
+                    stopped_early += usize::from(f.penetrations.len() > s.penetrations.len());
+                } else {
+                    assert_eq!(s, f, "{name} {fi}");
+                }
+            }
             seen[0] += usize::from(!whole.contacts.is_empty());
             // The palm's penetration after some finger's (the order is part of the report).
             let palm_pen = whole.penetrations.iter().any(|h| h.link == LinkId::Palm);
@@ -215,6 +245,10 @@ fn per_finger_reports_assemble_into_the_whole_hands() {
     // Of the 10,800 links the lanes posed (900 poses, four fingers, three capsules), 5,933
     // were found beyond and skipped.
     assert!(skipped > 4000, "{skipped} links skipped");
+    assert!(
+        stopped_early > 10,
+        "{stopped_early} screens stopped before a penetration"
+    );
     assert!(
         seen.iter().all(|&s| s >= 5),
         "contacts, penetrations, touches seen: {seen:?}"

@@ -252,6 +252,64 @@ fn paper_mode_reuses_unchanged_fingers_exactly() {
     }
 }
 
+#[test]
+fn regeneration_redraws_each_penetrating_finger_once_in_finger_order() {
+    // The paper's Step 1: a finger that collides gets new joint angles, uniform within their
+    // limits, however many of its bodies (pad, links) penetrate; the fingers in order.
+    use graspswarm::contact::LinkId;
+    use graspswarm::mopso::SwarmRng;
+    use rand::{RngExt, SeedableRng};
+    let mut multi = 0;
+    for object in ["sphere", "cube", "barrel"] {
+        let p = problem(object, ContactMode::Paper, &["stability"]);
+        let dofs = p.hand().dofs().to_vec();
+        let mut ws = p.new_workspace();
+        let mut rng = SwarmRng::seed_from_u64(11);
+        let mut regenerated = 0;
+        for trial in 0..300u64 {
+            let x: Vec<f64> = dofs
+                .iter()
+                .map(|d| d.min + (d.max - d.min) * rng.random::<f64>())
+                .collect();
+            let report = detect_again(&p, &p.grasp(&x, &mut ws));
+            let mut bodies = vec![0usize; p.hand().fingers().len()];
+            for hit in &report.penetrations {
+                if let LinkId::Fingertip { finger } | LinkId::Link { finger, .. } = hit.link {
+                    bodies[finger] += 1;
+                }
+            }
+            multi += bodies.iter().filter(|&&b| b > 1).count();
+            let mut expected = x.clone();
+            let mut draws = SwarmRng::seed_from_u64(trial);
+            for (finger, _) in bodies.iter().enumerate().filter(|(_, &b)| b > 0) {
+                for (v, d) in expected.iter_mut().zip(&dofs) {
+                    if d.finger == finger {
+                        *v = d.min + (d.max - d.min) * draws.random::<f64>();
+                    }
+                }
+            }
+            // Regenerated from scratch and from the evaluation's note alike.
+            let mut y = x.clone();
+            let changed = p.regenerate(&mut y, &mut ws, &mut SwarmRng::seed_from_u64(trial));
+            assert_eq!(changed, bodies.iter().any(|&b| b > 0), "{object} {trial}");
+            assert_eq!(y, expected, "{object} {trial}");
+            let (_, note) = p.evaluate_noted(&x, &mut [0.0], &mut ws);
+            let mut z = x.clone();
+            p.regenerate_noted(&mut z, note, &mut ws, &mut SwarmRng::seed_from_u64(trial));
+            assert_eq!(z, expected, "{object} {trial}");
+            regenerated += usize::from(changed);
+        }
+        assert!(
+            regenerated > 30,
+            "{object}: {regenerated} of 300 regenerated"
+        );
+    }
+    assert!(
+        multi > 10,
+        "{multi} fingers penetrated with more than one body"
+    );
+}
+
 /// The grasp problem without its notes and its screen: every row is evaluated in full, and
 /// regeneration finds the penetrating fingers again.
 struct WithoutNotes(GraspProblem);
@@ -291,7 +349,7 @@ fn regeneration_from_the_evaluations_notes_changes_nothing() {
     // The paper's PSO regenerates colliding fingers from what each evaluation noted, or the
     // screen found (without the metrics); with neither, every row is evaluated in full and
     // its collisions detected again: the runs must be identical.
-    for object in ["sphere", "cube"] {
+    for object in ["sphere", "cube", "barrel"] {
         let p = problem(object, ContactMode::Paper, &["stability"]);
         let d = Driver::new(Termination::iterations(20));
         let (_, a) = d.run(&Pso::default(), &p, 3, &mut []);

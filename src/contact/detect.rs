@@ -166,6 +166,31 @@ fn detect_links(
     penetrations: &mut Vec<LinkHit>,
     link_contacts: &mut Vec<LinkHit>,
 ) {
+    detect_links_until(
+        hand,
+        frames,
+        object,
+        opts,
+        (fi, gap, far),
+        false,
+        penetrations,
+        link_contacts,
+    );
+}
+
+/// [`detect_links`]; with `stop`, it returns at the first penetration it pushes (true then).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn detect_links_until(
+    hand: &Hand,
+    frames: &HandFrames,
+    object: &Object,
+    opts: &ContactOptions,
+    (fi, gap, far): (usize, Real, u64),
+    stop: bool,
+    penetrations: &mut Vec<LinkHit>,
+    link_contacts: &mut Vec<LinkHit>,
+) -> bool {
     let tol = opts.tolerance;
     let finger = &hand.fingers()[fi];
     let tip = frames.fingertips()[fi];
@@ -201,12 +226,16 @@ fn detect_links(
                 // The pad's own penetration is already reported as the fingertip's.
                 if !(near_tip && gap < -tol) {
                     penetrations.push(LinkHit { link, gap: c.gap });
+                    if stop {
+                        return true;
+                    }
                 }
             } else if !(near_tip && tip_touch) {
                 link_contacts.push(LinkHit { link, gap: c.gap });
             }
         }
     }
+    false
 }
 
 /// The palm: penetrations and touches pushed.
@@ -249,6 +278,23 @@ pub fn detect_fingers_into(
     (changed, far): (&[bool], &[u64]),
     out: &mut [FingerReport],
 ) {
+    screen_fingers_into(hand, frames, object, opts, (changed, far), 0, out);
+}
+
+/// [`detect_fingers_into`], except that a finger `fi` with bit `fi` of `stop` set stops at
+/// its first penetration (its pad's, else its first link's): its report then lists that one
+/// penetration and is otherwise incomplete. Returns the fingers that stopped so (a bit
+/// each): enough to tell which fingers penetrate, as a regeneration needs, for less.
+pub fn screen_fingers_into(
+    hand: &Hand,
+    frames: &HandFrames,
+    object: &Object,
+    opts: &ContactOptions,
+    (changed, far): (&[bool], &[u64]),
+    stop: u64,
+    out: &mut [FingerReport],
+) -> u64 {
+    let mut stopped = 0;
     for (fi, report) in out.iter_mut().enumerate() {
         if !changed[fi] {
             continue;
@@ -257,16 +303,25 @@ pub fn detect_fingers_into(
             detect_tip(hand, frames, object, opts, fi);
         report.penetrations.clear();
         report.link_contacts.clear();
-        detect_links(
+        let stop = fi < 64 && stop & (1 << fi) != 0;
+        if stop && report.tip_penetration.is_some() {
+            stopped |= 1 << fi;
+            continue;
+        }
+        if detect_links_until(
             hand,
             frames,
             object,
             opts,
             (fi, report.tip_gap, far.get(fi).copied().unwrap_or(0)),
+            stop,
             &mut report.penetrations,
             &mut report.link_contacts,
-        );
+        ) {
+            stopped |= 1 << fi;
+        }
     }
+    stopped
 }
 
 impl ContactReport {

@@ -39,7 +39,8 @@ mod detect;
 pub use close::{CloseOutcome, Closer, ClosingOptions};
 pub use detect::{
     detect_contacts, detect_contacts_into, detect_fingers_into, detect_fingertips_into,
-    detect_palm_into, ContactOptions, ContactReport, FingerReport, LinkHit, LinkId,
+    detect_palm_into, screen_fingers_into, ContactOptions, ContactReport, FingerReport, LinkHit,
+    LinkId,
 };
 
 use crate::math::{Real, Vec3};

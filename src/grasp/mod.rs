@@ -40,7 +40,7 @@
 //! against 5.41 on the barrel) as when they were solved.
 
 use crate::contact::{
-    detect_contacts_into, detect_fingers_into, detect_palm_into, CloseOutcome, Closer,
+    detect_contacts_into, detect_palm_into, screen_fingers_into, CloseOutcome, Closer,
     ClosingOptions, Contact, ContactOptions, ContactReport, FingerReport, LinkHit,
 };
 use crate::hand::{Hand, HandFrames};
@@ -222,6 +222,8 @@ struct Posed {
     changed: Vec<bool>,
     /// Per finger: its links the lanes found beyond the tolerance (a buffer).
     far: Vec<u64>,
+    /// The fingers (a bit each) whose reports stopped at their first penetration.
+    stale: u64,
 }
 
 /// Everything about one evaluated decision vector.
@@ -565,6 +567,7 @@ impl Problem for GraspProblem {
                 palm_touch: Vec::new(),
                 changed: vec![false; self.hand.fingers().len()],
                 far: vec![0; self.hand.fingers().len()],
+                stale: 0,
             },
         }
     }
@@ -610,7 +613,7 @@ impl Problem for GraspProblem {
         // What `regenerate` would find for `x`: valid only when the evaluation used `x`
         // unclamped (regeneration poses the hand from `x` as it is).
         let note = if self.settings.contacts == ContactMode::Paper && !clamped {
-            penetration_note(ws.report.penetrations.iter())
+            penetration_note(ws.report.penetrations.iter().map(|h| h.link))
         } else {
             0
         };
@@ -678,17 +681,18 @@ impl Problem for GraspProblem {
             return None;
         }
         let wrist = self.decode_wrist(x);
-        self.pose_paper_parts(&wrist, &self.contact_options(), ws);
-        let note = penetration_note(finger_penetrations(&ws.posed.fingers));
-        let redraws = (0..NOTE_SLOTS)
-            .map(|k| ((note >> (4 * k)) & 0xF) as usize)
-            .take_while(|&slot| slot != 0)
-            .any(|slot| {
-                self.finger_dofs
-                    .get(slot - 1)
-                    .is_some_and(|d| !d.is_empty())
-            });
-        redraws.then_some(note)
+        // A finger that will be redrawn needs no more detection than its first penetration.
+        let redrawable = (self.finger_dofs.iter().enumerate().take(NOTE_FINGERS))
+            .filter(|(_, d)| !d.is_empty())
+            .fold(0u64, |m, (f, _)| m | 1 << f);
+        self.pose_paper_parts(&wrist, &self.contact_options(), redrawable, ws);
+        let fingers = &ws.posed.fingers;
+        let penetrating = fingers.iter().map(|f| {
+            let hit = f.tip_penetration.as_ref().or(f.penetrations.first());
+            hit.map(|h| h.link)
+        });
+        let note = penetration_note(penetrating.flatten());
+        (note & redrawable != 0).then_some(note)
     }
     fn regenerate(&self, x: &mut [Real], ws: &mut Workspace, rng: &mut SwarmRng) -> bool {
         if self.settings.contacts != ContactMode::Paper {
@@ -699,13 +703,22 @@ impl Problem for GraspProblem {
         ws.dofs.copy_from_slice(&x[..n]);
         let wrist = self.decode_wrist(x);
         self.pose_paper(&wrist, &self.contact_options(), ws);
-        let mut changed = false;
-        for hit in &ws.report.penetrations {
-            if let Some(finger) = hit_finger(hit) {
-                changed |= self.redraw_finger(finger, x, rng);
-            }
+        let note = penetration_note(ws.report.penetrations.iter().map(|h| h.link));
+        if note & NOTE_VALID != 0 {
+            return self.redraw_fingers(note, x, rng);
         }
-        changed
+        // More fingers than a note holds: each penetrating finger once, in finger order.
+        let mut fingers: Vec<usize> = ws
+            .report
+            .penetrations
+            .iter()
+            .filter_map(hit_finger)
+            .collect();
+        fingers.sort_unstable();
+        fingers.dedup();
+        fingers
+            .iter()
+            .fold(false, |c, &f| self.redraw_finger(f, x, rng) | c)
     }
     fn regenerate_noted(
         &self,
@@ -717,16 +730,7 @@ impl Problem for GraspProblem {
         if self.settings.contacts != ContactMode::Paper || note & NOTE_VALID == 0 {
             return self.regenerate(x, ws, rng);
         }
-        // The fingers of the penetrating links, in the order the evaluation found them.
-        let mut changed = false;
-        for k in 0..NOTE_SLOTS {
-            let slot = (note >> (4 * k)) & 0xF;
-            if slot == 0 {
-                break;
-            }
-            changed |= self.redraw_finger(slot as usize - 1, x, rng);
-        }
-        changed
+        self.redraw_fingers(note, x, rng)
     }
 }
 
@@ -739,14 +743,19 @@ pub const UNDEFINED: Real = 1e3;
 /// objectives and the grading together.
 pub const LINK_CONTACT: Real = 1e-3;
 
-/// Set in a note of [`GraspProblem::evaluate_noted`] that lists the penetrating links.
+/// Set in a note of [`GraspProblem::evaluate_noted`] that lists the penetrating fingers.
 const NOTE_VALID: u64 = 1 << 63;
-/// Links a note can list: 4 bits each (finger + 1; 0 ends the list).
-const NOTE_SLOTS: usize = 15;
+/// Fingers a note can list: bit `f` for finger `f`.
+const NOTE_FINGERS: usize = 63;
 
 /// The finger of a penetrating link (none for the palm).
 fn hit_finger(hit: &crate::contact::LinkHit) -> Option<usize> {
-    match hit.link {
+    link_finger(hit.link)
+}
+
+/// The finger of a link (none for the palm).
+fn link_finger(link: crate::contact::LinkId) -> Option<usize> {
+    match link {
         crate::contact::LinkId::Fingertip { finger }
         | crate::contact::LinkId::Link { finger, .. } => Some(finger),
         crate::contact::LinkId::Palm => None,
@@ -803,27 +812,16 @@ fn sum_by_selection(gaps: &[Real], tol: Real, k: usize) -> Real {
     sum
 }
 
-/// The fingers' penetrations in the order [`ContactReport::assemble`] gives them (the pads'
-/// first, then the links' by finger; the palm's name no finger).
-fn finger_penetrations(fingers: &[FingerReport]) -> impl Iterator<Item = &LinkHit> {
-    let pads = fingers.iter().filter_map(|f| f.tip_penetration.as_ref());
-    pads.chain(fingers.iter().flat_map(|f| &f.penetrations))
-}
-
-/// The fingers of the penetrating links in report order, as a note for
-/// [`GraspProblem::regenerate_noted`]; 0 (no note) when they do not fit.
-fn penetration_note<'a>(penetrations: impl Iterator<Item = &'a LinkHit>) -> u64 {
+/// The fingers of the penetrating links (the palm names none), as a note for
+/// [`GraspProblem::regenerate_noted`]: a bit per finger; 0 (no note) when a finger's index
+/// does not fit.
+fn penetration_note(penetrating: impl Iterator<Item = crate::contact::LinkId>) -> u64 {
     let mut note = NOTE_VALID;
-    let mut k = 0;
-    for hit in penetrations {
-        let Some(finger) = hit_finger(hit) else {
-            continue;
-        };
-        if k == NOTE_SLOTS || finger >= 15 {
+    for finger in penetrating.filter_map(link_finger) {
+        if finger >= NOTE_FINGERS {
             return 0;
         }
-        note |= (finger as u64 + 1) << (4 * k);
-        k += 1;
+        note |= 1 << finger;
     }
     note
 }
@@ -833,14 +831,22 @@ impl GraspProblem {
     /// only the fingers whose variables changed since the workspace last posed the hand (all
     /// of them when the wrist moved) and the palm when the wrist moved.
     fn pose_paper(&self, wrist: &Iso3, copts: &ContactOptions, ws: &mut Workspace) {
-        self.pose_paper_parts(wrist, copts, ws);
+        self.pose_paper_parts(wrist, copts, 0, ws);
         let p = &ws.posed;
         ws.report.assemble(&p.fingers, &p.palm, &p.palm_touch);
     }
 
     /// [`GraspProblem::pose_paper`] without assembling the report: the frames and the
-    /// finger and palm reports in `ws.posed` (`ws.report` is left as it was).
-    fn pose_paper_parts(&self, wrist: &Iso3, copts: &ContactOptions, ws: &mut Workspace) {
+    /// finger and palm reports in `ws.posed` (`ws.report` is left as it was). A finger in
+    /// `stop` (a bit each) stops its detection at its first penetration
+    /// ([`screen_fingers_into`]); its report is then incomplete, and posed again next time.
+    fn pose_paper_parts(
+        &self,
+        wrist: &Iso3,
+        copts: &ContactOptions,
+        stop: u64,
+        ws: &mut Workspace,
+    ) {
         let p = &mut ws.posed;
         let moved = !p.valid || p.wrist != *wrist;
         if moved {
@@ -850,8 +856,9 @@ impl GraspProblem {
             let (pen, touch) = (&mut p.palm, &mut p.palm_touch);
             detect_palm_into(&self.hand, &ws.frames, &self.object, copts, pen, touch);
         }
-        for (c, dofs) in p.changed.iter_mut().zip(&self.finger_drives) {
+        for (f, (c, dofs)) in p.changed.iter_mut().zip(&self.finger_drives).enumerate() {
             *c = moved
+                || (f < 64 && p.stale & (1 << f) != 0)
                 || dofs
                     .iter()
                     .any(|&d| p.dofs[d].to_bits() != ws.dofs[d].to_bits());
@@ -863,10 +870,19 @@ impl GraspProblem {
         self.hand
             .forward_fingers_probed(changed, &ws.dofs, &mut ws.frames, probe, far);
         let (hand, frames, object) = (&self.hand, &ws.frames, &self.object);
-        detect_fingers_into(hand, frames, object, copts, (changed, far), &mut p.fingers);
+        let fingers = &mut p.fingers;
+        // Every stale finger was posed again: the incomplete reports are those stopped now.
+        p.stale = screen_fingers_into(hand, frames, object, copts, (changed, far), stop, fingers);
         p.dofs.copy_from_slice(&ws.dofs);
         p.wrist = *wrist;
         p.valid = true;
+    }
+
+    /// [`GraspProblem::redraw_finger`] for each finger of a valid `note`, in finger order;
+    /// true when any had variables.
+    fn redraw_fingers(&self, note: u64, x: &mut [Real], rng: &mut SwarmRng) -> bool {
+        let fingers = (0..NOTE_FINGERS).filter(|f| note & (1 << f) != 0);
+        fingers.fold(false, |c, f| self.redraw_finger(f, x, rng) | c)
     }
 
     /// Redraw every driven variable of `finger` uniformly within its range (the paper's
