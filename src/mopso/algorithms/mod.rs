@@ -230,9 +230,8 @@ impl Swarm {
                 } else {
                     y
                 };
-                if below | above {
-                    *v *= bounce;
-                }
+                // A factor, not a branch (the same bits: `v * 1.0` is `v`).
+                *v *= if below | above { bounce } else { 1.0 };
             }
         }
     }
