@@ -204,6 +204,22 @@ impl Hand {
     /// Recompute one finger's frames only, given the palm frame already in `out` (set by
     /// [`Hand::set_palm_unchecked`] or a whole forward pass).
     pub fn forward_finger_unchecked(&self, finger: usize, dofs: &[Real], out: &mut HandFrames) {
+        #[cfg(target_arch = "x86_64")]
+        if finger < 64 && self.dh_fingers & (1 << finger) != 0 && super::lanes::has_avx2() {
+            // SAFETY: the processor has AVX2 (checked just above).
+            unsafe { self.forward_finger_avx2(finger, dofs, out) };
+            return;
+        }
+        self.forward_finger_portable(finger, dofs, out);
+    }
+
+    /// [`Hand::forward_finger_unchecked`] without its AVX2 kernel (the same bits, tested).
+    pub(crate) fn forward_finger_portable(
+        &self,
+        finger: usize,
+        dofs: &[Real],
+        out: &mut HandFrames,
+    ) {
         let f = &self.fingers[finger];
         let range = f.first_joint..f.first_joint + f.joints.len();
         let mut t = out.bases[finger];

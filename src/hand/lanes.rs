@@ -3,9 +3,11 @@
 //! joints (the paper's hand: the thumb and three fingers together, the little finger alone).
 //!
 //! Where the processor has AVX2 (checked at run time) a kernel in its intrinsics poses the
-//! four lanes in one register each: about 1,300 instructions for four fingers of four joints,
-//! against 940 for one finger alone. Elsewhere the portable lanes (arrays the compiler
-//! vectorises as it can) do the same. Every lane performs exactly the operations of the
+//! four lanes in one register each: about 1,840 instructions for four fingers of four joints
+//! with their probe (below). Elsewhere the portable lanes (arrays the compiler vectorises as
+//! it can) do the same. A finger posed alone (the little finger, a redrawn finger) has its
+//! own AVX2 kernel, its quaternion in one register and its position in another: 570
+//! instructions against 1,010 for the portable path (callgrind, in the paper's PSO). Every lane performs exactly the operations of the
 //! one-finger path ([`Hand::forward_finger_unchecked`]: the same products and sums in the
 //! same order, no fused multiply-add), so the frames are the same bits whichever path
 //! computes them, and a search's results do not depend on which fingers were posed together
@@ -36,6 +38,13 @@ use nalgebra as na;
 /// Fingers posed together: four, so that a frame (seven values) and the temporaries of a
 /// joint step fit the sixteen AVX2 registers.
 pub(crate) const LANES: usize = 4;
+
+/// Whether the processor has AVX2 (the standard library caches the answer).
+#[cfg(target_arch = "x86_64")]
+#[inline]
+pub(crate) fn has_avx2() -> bool {
+    std::arch::is_x86_feature_detected!("avx2")
+}
 
 /// One value per finger.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -656,6 +665,88 @@ mod avx2 {
         _mm256_movemask_pd(gt) as u32 & j.geom
     }
 
+    /// One finger of DH joints alone, its quaternion in one register (`[x, y, z, w]`,
+    /// nalgebra's order) and its position in another: `kinematics::dh_step`'s products and
+    /// sums in its order (a difference as the sum of a negated product, which is exact), so
+    /// the bits of [`super::Hand::forward_finger_unchecked`]'s portable path. The caller
+    /// checks that every joint of `f` is DH; `twist` holds its joints' half twists.
+    #[target_feature(enable = "avx2")]
+    pub(super) fn forward_one(
+        f: &super::Finger,
+        twist: &[(Real, Real)],
+        dofs: &[Real],
+        base: &Iso3,
+        values: &mut [Real],
+        links: &mut [Iso3],
+    ) -> Iso3 {
+        let r = base.rotation.quaternion();
+        let p = &base.translation.vector;
+        let mut q = _mm256_setr_pd(r.i, r.j, r.k, r.w);
+        let mut t = _mm256_setr_pd(p.x, p.y, p.z, 0.0);
+        let (two, half) = (set(2.0), set(0.5));
+        const BLOCK: usize = 4;
+        let joints = (f.joints.chunks(BLOCK))
+            .zip(values.chunks_mut(BLOCK))
+            .zip(links.chunks_mut(BLOCK))
+            .zip(twist.chunks(BLOCK));
+        for (((joints, values), links), twist) in joints {
+            // The joint values, then the block's half-angle sines and cosines at once.
+            let mut angle = [0.0; BLOCK];
+            for ((j, value), a) in joints.iter().zip(values.iter_mut()).zip(&mut angle) {
+                *value = j.drive.offset + j.drive.ratio * dofs[j.drive.dof];
+                if let super::JointFrame::Dh { theta, .. } = &j.frame {
+                    *a = theta + *value;
+                }
+            }
+            let (sh, ch) = sin_cos(mul(ld(&L(angle)), half));
+            let ct = lanes(sub(mul(ch, ch), mul(sh, sh)));
+            let st = lanes(mul(mul(two, sh), ch));
+            let (sh, ch) = (lanes(sh), lanes(ch));
+            for (k, ((j, link), &(cb, sb))) in joints.iter().zip(links).zip(twist).enumerate() {
+                let super::JointFrame::Dh { a, d, .. } = j.frame else {
+                    continue;
+                };
+                // The joint's quaternion (ch cb, ch sb, sh sb, sh cb) in the four
+                // arrangements its product with `q` takes, component by component.
+                let (c, s) = (ch[k], sh[k]);
+                let csc = _mm256_setr_pd(c, s, s, c);
+                let scs = _mm256_setr_pd(s, c, c, s);
+                let ja = mul(csc, _mm256_setr_pd(sb, sb, cb, cb));
+                let jb = mul(csc, _mm256_setr_pd(cb, -cb, sb, -sb));
+                let jc = mul(scs, _mm256_setr_pd(cb, cb, -sb, -sb));
+                let jd = mul(scs, _mm256_setr_pd(-sb, sb, cb, -cb));
+                let w = _mm256_permute4x64_pd::<0b11_11_11_11>(q);
+                let x = _mm256_permute4x64_pd::<0b00_00_00_00>(q);
+                let y = _mm256_permute4x64_pd::<0b01_01_01_01>(q);
+                let z = _mm256_permute4x64_pd::<0b10_10_10_10>(q);
+                let n = add(add(add(mul(w, ja), mul(x, jb)), mul(y, jc)), mul(z, jd));
+                // The translation (a cos, a sin, d) rotated by `q`: v + w s + u x s with
+                // s = 2 u x v (`u` the vector part; lane 3 unused).
+                let v = _mm256_setr_pd(a * ct[k], a * st[k], d, 0.0);
+                let u_yzx = _mm256_permute4x64_pd::<0b11_00_10_01>(q);
+                let u_zxy = _mm256_permute4x64_pd::<0b11_01_00_10>(q);
+                let v_yzx = _mm256_permute4x64_pd::<0b11_00_10_01>(v);
+                let v_zxy = _mm256_permute4x64_pd::<0b11_01_00_10>(v);
+                let sv = mul(two, sub(mul(u_yzx, v_zxy), mul(u_zxy, v_yzx)));
+                let s_yzx = _mm256_permute4x64_pd::<0b11_00_10_01>(sv);
+                let s_zxy = _mm256_permute4x64_pd::<0b11_01_00_10>(sv);
+                let cross = sub(mul(u_yzx, s_zxy), mul(u_zxy, s_yzx));
+                t = add(add(add(t, v), mul(w, sv)), cross);
+                q = n;
+                let (nq, nt) = (lanes(q), lanes(t));
+                *link = Iso3::from_parts(
+                    na::Translation3::new(nt[0], nt[1], nt[2]),
+                    Rot3::new_unchecked(na::Quaternion::new(nq[3], nq[0], nq[1], nq[2])),
+                );
+            }
+        }
+        let (nq, nt) = (lanes(q), lanes(t));
+        Iso3::from_parts(
+            na::Translation3::new(nt[0], nt[1], nt[2]),
+            Rot3::new_unchecked(na::Quaternion::new(nq[3], nq[0], nq[1], nq[2])),
+        )
+    }
+
     #[target_feature(enable = "avx2")]
     pub(super) fn forward(plan: &Group, dofs: &[Real], bases: &[Iso3], pass: Pass, out: Out<'_>) {
         let changed = pass.changed;
@@ -805,7 +896,7 @@ impl Hand {
                     far: &mut *far,
                 };
                 #[cfg(target_arch = "x86_64")]
-                if std::arch::is_x86_feature_detected!("avx2") {
+                if has_avx2() {
                     // SAFETY: the processor has AVX2 (checked just above).
                     unsafe { avx2::forward(g, dofs, bases, pass, o) };
                 } else {
@@ -824,6 +915,34 @@ impl Hand {
             }
             fi += g.fingers;
         }
+    }
+
+    /// [`Hand::forward_finger_unchecked`] by the one-finger AVX2 kernel: finger `fi` must be
+    /// a chain of DH joints.
+    ///
+    /// # Safety
+    /// The processor must have AVX2.
+    #[cfg(target_arch = "x86_64")]
+    pub(super) unsafe fn forward_finger_avx2(
+        &self,
+        fi: usize,
+        dofs: &[Real],
+        out: &mut super::HandFrames,
+    ) {
+        let f = &self.fingers[fi];
+        let range = f.first_joint..f.first_joint + f.joints.len();
+        // SAFETY: the caller guarantees AVX2.
+        let last = unsafe {
+            avx2::forward_one(
+                f,
+                &self.half_twist[range.clone()],
+                dofs,
+                &out.bases[fi],
+                &mut out.joint_values[range.clone()],
+                &mut out.links[range],
+            )
+        };
+        out.tips[fi] = super::kinematics::tip_frame(f, &last);
     }
 
     /// [`Hand::forward_finger_unchecked`], and with a probe its links measured as the lanes
@@ -898,6 +1017,56 @@ mod tests {
                         && x.normal[c].to_bits() == y.normal[c].to_bits()
                 })
             })
+    }
+
+    /// The one-finger AVX2 kernel gives the portable path's bits, over configurations within
+    /// and beyond the limits, some far outside `sin_cos`'s range (1e6, -3e5, NaN), for the
+    /// human hand and one with five joints a finger (a block and one more).
+    #[test]
+    fn one_finger_kernel_gives_the_portable_bits() {
+        #[cfg(target_arch = "x86_64")]
+        if has_avx2() {
+            let human = human_hand();
+            let mut five = human.clone();
+            for f in &mut five.fingers {
+                let mut extra = f.joints[3].clone();
+                extra.name.push_str("_extra");
+                f.joints.push(extra);
+            }
+            let five = Hand::assemble(
+                "five".into(),
+                five.palm_geometry.clone(),
+                five.fingers.clone(),
+                five.dofs.clone(),
+            )
+            .unwrap_or_else(|e| panic!("{e}"));
+            let mut rng = crate::mopso::SwarmRng::seed_from_u64(3);
+            for hand in [&human, &five] {
+                assert_eq!(hand.dh_fingers, 0b11111);
+                let (mut a, mut b) = (hand.new_frames(), hand.new_frames());
+                for trial in 0..300 {
+                    let mut dofs: Vec<Real> = (hand.dofs().iter())
+                        .map(|d| d.min - 1.0 + (d.max - d.min + 2.0) * rng.random::<Real>())
+                        .collect();
+                    if trial % 20 == 0 {
+                        let i = trial / 20 % dofs.len();
+                        dofs[i] = [1e6, -3e5, Real::NAN][trial / 20 % 3];
+                    }
+                    let wrist = Iso3::from_parts(
+                        na::Translation3::from(Vec3::new(rng.random(), rng.random(), 0.3)),
+                        rpy(rng.random(), rng.random(), rng.random()),
+                    );
+                    hand.set_palm_unchecked(&wrist, &mut a);
+                    hand.set_palm_unchecked(&wrist, &mut b);
+                    for fi in 0..hand.fingers.len() {
+                        // SAFETY: the processor has AVX2 (checked above).
+                        unsafe { hand.forward_finger_avx2(fi, &dofs, &mut a) };
+                        hand.forward_finger_portable(fi, &dofs, &mut b);
+                    }
+                    assert!(same_bits(&a, &b), "trial {trial}");
+                }
+            }
+        }
     }
 
     /// Random configurations within and beyond the limits, some exactly at them, some far

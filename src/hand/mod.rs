@@ -188,6 +188,9 @@ pub struct Hand {
     lanes: Option<lanes::LanePlan>,
     /// Per joint (flat order): its link's one ball or capsule, measured against a probe.
     cores: Vec<Option<lanes::Core>>,
+    /// The fingers (a bit each, the first 64) whose joints are all DH: posed alone by the
+    /// one-finger AVX2 kernel where the processor has it.
+    dh_fingers: u64,
     /// The driven variables' limits, lower then upper, for [`Hand::clamp_dofs`].
     limits: [Vec<Real>; 2],
 }
@@ -415,6 +418,9 @@ impl Hand {
         let cores = (fingers.iter().flat_map(|f| f.joints.iter()))
             .map(|j| lanes::Core::of(&j.geometry))
             .collect();
+        let dh_fingers = (fingers.iter().enumerate().take(64))
+            .filter(|(_, f)| (f.joints.iter()).all(|j| matches!(j.frame, JointFrame::Dh { .. })))
+            .fold(0u64, |m, (i, _)| m | 1 << i);
         let limits = [
             dofs.iter().map(|d| d.min).collect(),
             dofs.iter().map(|d| d.max).collect(),
@@ -428,6 +434,7 @@ impl Hand {
             half_twist,
             lanes,
             cores,
+            dh_fingers,
             limits,
         })
     }
