@@ -221,16 +221,17 @@ fn detect_links_until(
                 finger: fi,
                 joint: k,
             };
-            let near_tip = (c.on_geometry - tip.point).norm() <= finger.tip.radius + tol;
+            // Whether the link's closest point is the pad's (only asked where it matters).
+            let near_tip = || (c.on_geometry - tip.point).norm() <= finger.tip.radius + tol;
             if c.gap < -tol {
                 // The pad's own penetration is already reported as the fingertip's.
-                if !(near_tip && gap < -tol) {
+                if !(gap < -tol && near_tip()) {
                     penetrations.push(LinkHit { link, gap: c.gap });
                     if stop {
                         return true;
                     }
                 }
-            } else if !(near_tip && tip_touch) {
+            } else if !(tip_touch && near_tip()) {
                 link_contacts.push(LinkHit { link, gap: c.gap });
             }
         }

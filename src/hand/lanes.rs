@@ -670,15 +670,21 @@ mod avx2 {
     /// sums in its order (a difference as the sum of a negated product, which is exact), so
     /// the bits of [`super::Hand::forward_finger_unchecked`]'s portable path. The caller
     /// checks that every joint of `f` is DH; `twist` holds its joints' half twists.
+    ///
+    /// With a probe (and the finger's links' cores), each link is measured against it as
+    /// [`super::Core::far`] measures it (the same operations, three components a register),
+    /// into the returned word (bit `k` for the link after joint `k`, with [`super::MEASURED`]).
     #[target_feature(enable = "avx2")]
     pub(super) fn forward_one(
         f: &super::Finger,
         twist: &[(Real, Real)],
         dofs: &[Real],
         base: &Iso3,
-        values: &mut [Real],
-        links: &mut [Iso3],
-    ) -> Iso3 {
+        (values, links): (&mut [Real], &mut [Iso3]),
+        probe: Option<(&Probe, &[Option<super::Core>])>,
+    ) -> (Iso3, u64) {
+        let mut word = super::MEASURED;
+        let centre = probe.map(|(p, _)| _mm256_setr_pd(p.center.x, p.center.y, p.center.z, 0.0));
         let r = base.rotation.quaternion();
         let p = &base.translation.vector;
         let mut q = _mm256_setr_pd(r.i, r.j, r.k, r.w);
@@ -689,7 +695,7 @@ mod avx2 {
             .zip(values.chunks_mut(BLOCK))
             .zip(links.chunks_mut(BLOCK))
             .zip(twist.chunks(BLOCK));
-        for (((joints, values), links), twist) in joints {
+        for (b, (((joints, values), links), twist)) in joints.enumerate() {
             // The joint values, then the block's half-angle sines and cosines at once.
             let mut angle = [0.0; BLOCK];
             for ((j, value), a) in joints.iter().zip(values.iter_mut()).zip(&mut angle) {
@@ -706,6 +712,7 @@ mod avx2 {
                 let super::JointFrame::Dh { a, d, .. } = j.frame else {
                     continue;
                 };
+                let joint = b * BLOCK + k;
                 // The joint's quaternion (ch cb, ch sb, sh sb, sh cb) in the four
                 // arrangements its product with `q` takes, component by component.
                 let (c, s) = (ch[k], sh[k]);
@@ -733,6 +740,11 @@ mod avx2 {
                 let cross = sub(mul(u_yzx, s_zxy), mul(u_zxy, s_yzx));
                 t = add(add(add(t, v), mul(w, sv)), cross);
                 q = n;
+                if let (Some((probe, cores)), Some(c)) = (probe, centre) {
+                    if let Some(Some(core)) = cores.get(joint).filter(|_| joint < 63) {
+                        word |= u64::from(core_far(q, t, c, core, probe)) << joint;
+                    }
+                }
                 let (nq, nt) = (lanes(q), lanes(t));
                 *link = Iso3::from_parts(
                     na::Translation3::new(nt[0], nt[1], nt[2]),
@@ -741,10 +753,40 @@ mod avx2 {
             }
         }
         let (nq, nt) = (lanes(q), lanes(t));
-        Iso3::from_parts(
+        let last = Iso3::from_parts(
             na::Translation3::new(nt[0], nt[1], nt[2]),
             Rot3::new_unchecked(na::Quaternion::new(nq[3], nq[0], nq[1], nq[2])),
-        )
+        );
+        (last, word)
+    }
+
+    /// [`super::Core::far`] for the link frame `q` (`[x, y, z, w]`), `t` (position) and the
+    /// probe's centre `c`: `super::core_distance2`'s operations, a register for the three
+    /// components, the sums over them in its order.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn core_far(q: __m256d, t: __m256d, c: __m256d, core: &super::Core, probe: &Probe) -> bool {
+        let yzx = |v| _mm256_permute4x64_pd::<0b11_00_10_01>(v);
+        let zxy = |v| _mm256_permute4x64_pd::<0b11_01_00_10>(v);
+        let w = _mm256_permute4x64_pd::<0b11_11_11_11>(q);
+        let v = sub(c, t);
+        let s = mul(set(2.0), sub(mul(yzx(q), zxy(v)), mul(zxy(q), yzx(v))));
+        let local = add(
+            sub(v, mul(w, s)),
+            sub(mul(yzx(q), zxy(s)), mul(zxy(q), yzx(s))),
+        );
+        let cab = _mm256_setr_pd(core.cab.x, core.cab.y, core.cab.z, 0.0);
+        let ac = sub(local, _mm256_setr_pd(core.ca.x, core.ca.y, core.ca.z, 0.0));
+        let p = lanes(mul(ac, cab));
+        let along = p[0] + p[1] + p[2];
+        // `max` then `min` as `Core::far` does.
+        #[allow(clippy::manual_clamp)]
+        let tt = (along * core.inv_l2).max(0.0).min(1.0);
+        let d = sub(ac, mul(cab, set(tt)));
+        let sq = lanes(mul(d, d));
+        let d2 = sq[0] + sq[1] + sq[2];
+        let reach = core.cr + probe.radius;
+        d2 > reach * reach
     }
 
     #[target_feature(enable = "avx2")]
@@ -932,14 +974,14 @@ impl Hand {
         let f = &self.fingers[fi];
         let range = f.first_joint..f.first_joint + f.joints.len();
         // SAFETY: the caller guarantees AVX2.
-        let last = unsafe {
+        let (last, _) = unsafe {
             avx2::forward_one(
                 f,
                 &self.half_twist[range.clone()],
                 dofs,
                 &out.bases[fi],
-                &mut out.joint_values[range.clone()],
-                &mut out.links[range],
+                (&mut out.joint_values[range.clone()], &mut out.links[range]),
+                None,
             )
         };
         out.tips[fi] = super::kinematics::tip_frame(f, &last);
@@ -955,6 +997,28 @@ impl Hand {
         probe: Option<Probe>,
         far: &mut [u64],
     ) {
+        #[cfg(target_arch = "x86_64")]
+        if fi < 64 && self.dh_fingers & (1 << fi) != 0 && has_avx2() {
+            let f = &self.fingers[fi];
+            let range = f.first_joint..f.first_joint + f.joints.len();
+            let cores = &self.cores[range.clone()];
+            // SAFETY: the processor has AVX2 (checked just above).
+            let (last, word) = unsafe {
+                avx2::forward_one(
+                    f,
+                    &self.half_twist[range.clone()],
+                    dofs,
+                    &out.bases[fi],
+                    (&mut out.joint_values[range.clone()], &mut out.links[range]),
+                    probe.as_ref().map(|p| (p, cores)),
+                )
+            };
+            out.tips[fi] = super::kinematics::tip_frame(f, &last);
+            if probe.is_some() {
+                far[fi] = word;
+            }
+            return;
+        }
         self.forward_finger_unchecked(fi, dofs, out);
         let Some(probe) = probe else { return };
         let first = self.fingers[fi].first_joint;
