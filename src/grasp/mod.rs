@@ -193,6 +193,8 @@ pub struct GraspProblem {
     /// again when one of them changed. (The hand files couple joints within a finger only,
     /// so these are `finger_dofs`; a hand built otherwise might not.)
     finger_drives: Vec<Vec<usize>>,
+    /// The fingers (a bit each, as in a note) that have variables to redraw.
+    redrawable: u64,
 }
 
 /// Per-thread scratch space for evaluations.
@@ -264,7 +266,7 @@ impl GraspProblem {
         let ctx = GraspContext::new(object.center_of_mass(), object.torque_scale())
             .with_mass(object.mass(), &settings.tasks);
         let name = format!("{}-{}", hand.name(), object.name());
-        let finger_dofs = (0..hand.fingers().len())
+        let finger_dofs: Vec<Vec<usize>> = (0..hand.fingers().len())
             .map(|fi| {
                 let dofs = hand.dofs().iter().enumerate();
                 dofs.filter(|(_, d)| d.finger == fi)
@@ -289,6 +291,9 @@ impl GraspProblem {
             metrics,
             ctx,
             name,
+            redrawable: (finger_dofs.iter().enumerate().take(NOTE_FINGERS))
+                .filter(|(_, d)| !d.is_empty())
+                .fold(0u64, |m, (f, _)| m | 1 << f),
             finger_dofs,
             finger_drives,
         };
@@ -682,9 +687,7 @@ impl Problem for GraspProblem {
         }
         let wrist = self.decode_wrist(x);
         // A finger that will be redrawn needs no more detection than its first penetration.
-        let redrawable = (self.finger_dofs.iter().enumerate().take(NOTE_FINGERS))
-            .filter(|(_, d)| !d.is_empty())
-            .fold(0u64, |m, (f, _)| m | 1 << f);
+        let redrawable = self.redrawable;
         self.pose_paper_parts(&wrist, &self.contact_options(), redrawable, ws);
         let fingers = &ws.posed.fingers;
         let penetrating = fingers.iter().map(|f| {
@@ -881,8 +884,14 @@ impl GraspProblem {
     /// [`GraspProblem::redraw_finger`] for each finger of a valid `note`, in finger order;
     /// true when any had variables.
     fn redraw_fingers(&self, note: u64, x: &mut [Real], rng: &mut SwarmRng) -> bool {
-        let fingers = (0..NOTE_FINGERS).filter(|f| note & (1 << f) != 0);
-        fingers.fold(false, |c, f| self.redraw_finger(f, x, rng) | c)
+        // The set bits, lowest first.
+        let mut left = note & !NOTE_VALID;
+        let mut changed = false;
+        while left != 0 {
+            changed |= self.redraw_finger(left.trailing_zeros() as usize, x, rng);
+            left &= left - 1;
+        }
+        changed
     }
 
     /// Redraw every driven variable of `finger` uniformly within its range (the paper's
