@@ -768,6 +768,24 @@ fn link_finger(link: crate::contact::LinkId) -> Option<usize> {
 /// The sum, smallest first, of the `k` smallest `|gap|` above `tol` among the first 64 of
 /// `gaps` (fewer when fewer are above it).
 fn smallest_gaps_sum(gaps: &[Real], tol: Real, k: usize) -> Real {
+    // Few wanted (a grasp needs a few more contacts): the smallest four so far, ascending,
+    // each gap passed down them by min and max (no branch on the values); one not above
+    // `tol` (or NaN) passes as infinity and is not counted.
+    const FEW: usize = 4;
+    if k <= FEW {
+        let mut best = [Real::INFINITY; FEW];
+        let mut valid = 0;
+        for g in gaps.iter().take(64) {
+            let a = g.abs();
+            let counts = a > tol;
+            valid += usize::from(counts);
+            let mut a = if counts { a } else { Real::INFINITY };
+            for b in &mut best {
+                (*b, a) = (b.min(a), b.max(a));
+            }
+        }
+        return best[..k.min(valid)].iter().fold(0.0, |s, a| s + a);
+    }
     // The smallest `k` so far, ascending (a hand has few fingers: insertion).
     const K: usize = 16;
     if k > K {

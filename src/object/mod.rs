@@ -460,14 +460,16 @@ impl Object {
             Geometry::Sphere { center, radius } => self.ball_clearance(&tp(center), *radius),
             Geometry::Capsule { a, b, radius } => {
                 let (a, b) = (tp(a), tp(b));
+                if let Shape::Sphere { radius: big } = self.shape {
+                    return self.capsule_ball_clearance(&a, &b, *radius, big, max_gap);
+                }
                 // Bounding-sphere lower bound.
-                let (seg_d, seg_t) = segment_point_distance(&a, &b, &com);
+                let (seg_d, _) = segment_point_distance(&a, &b, &com);
                 let bound = seg_d - self.torque_scale - radius;
                 if bound > max_gap {
                     return far(bound, &a, &com);
                 }
                 match &self.shape {
-                    Shape::Sphere { .. } => self.ball_clearance(&(a + (b - a) * seg_t), *radius),
                     s if s.is_convex() => {
                         let ab = b - a;
                         let m = convex_min(
@@ -522,6 +524,48 @@ impl Object {
     }
 
     /// Clearance of a ball of `radius` centred at `c` (world): exact for every shape.
+    /// A capsule (axis `a`-`b`, world) on this sphere (radius `big`, its torque scale; its
+    /// centre the centre of mass): the general path's numbers with one distance where it
+    /// takes two (the bounding-sphere bound and the query's distance of the closest axis
+    /// point are the same operations on the same values here).
+    #[inline]
+    fn capsule_ball_clearance(
+        &self,
+        a: &Vec3,
+        b: &Vec3,
+        radius: Real,
+        big: Real,
+        max_gap: Real,
+    ) -> Clearance {
+        let com = self.center_of_mass();
+        let ab = b - a;
+        let l2 = ab.norm_squared();
+        let t = if l2 > 0.0 {
+            ((com - a).dot(&ab) / l2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        // `segment_point_distance`'s closest point, which `ball_clearance` would query.
+        let c = a + ab * t;
+        let d = c - com;
+        let l = d.norm();
+        let bound = l - self.torque_scale - radius;
+        if bound > max_gap {
+            return far(bound, a, &com);
+        }
+        let n = if l > 1e-300 {
+            d / l
+        } else {
+            self.rot * Vec3::z()
+        };
+        Clearance {
+            gap: (l - big) - radius,
+            on_geometry: c - n * radius,
+            on_object: n * big + com,
+            normal: n,
+        }
+    }
+
     fn ball_clearance(&self, c: &Vec3, radius: Real) -> Clearance {
         let s = self.query(c);
         Clearance {
