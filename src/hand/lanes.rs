@@ -135,6 +135,9 @@ struct Group {
     first_joint: usize,
     fingers: usize,
     joints: Vec<JointLanes>,
+    /// The fingertip sites (point, normal) of the lanes' fingers, last link frame.
+    tip_point: [L; 3],
+    tip_normal: [L; 3],
 }
 
 /// The hand's fingers in groups of [`LANES`] consecutive ones; a group whose fingers are
@@ -207,11 +210,20 @@ impl Group {
                 jl
             })
             .collect();
+        let (mut tip_point, mut tip_normal) = ([L::splat(0.0); 3], [L::splat(0.0); 3]);
+        for (l, f) in fingers.iter().enumerate() {
+            for c in 0..3 {
+                tip_point[c].0[l] = f.tip.point[c];
+                tip_normal[c].0[l] = f.tip.normal[c];
+            }
+        }
         Some(Group {
             first,
             first_joint: fingers[0].first_joint,
             fingers: fingers.len(),
             joints,
+            tip_point,
+            tip_normal,
         })
     }
 }
@@ -403,6 +415,8 @@ struct Out<'a> {
     links: &'a mut [Iso3],
     values: &'a mut [Real],
     far: &'a mut [u64],
+    /// The fingertips (the AVX2 kernel writes them; the portable lanes leave them).
+    tips: &'a mut [super::TipFrame],
 }
 
 /// A pass of the lanes: the lanes in `changed` are written, and measured against the probe.
@@ -497,6 +511,7 @@ fn forward_body(plan: &Group, dofs: &[Real], bases: &[Iso3], pass: Pass, out: Ou
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
     use super::{na, Group, Iso3, JointLanes, Out, Pass, Probe, Real, Rot3, L, LANES};
+    use crate::math::Vec3;
     use std::arch::x86_64::*;
 
     #[inline]
@@ -864,6 +879,40 @@ mod avx2 {
                 }
             }
         }
+        // The fingertips by the last frame, as `kinematics::tip_frame` maps them (nalgebra's
+        // rotation of a vector: `t w + u x t + v` with `t = 2 (u x v)`).
+        let rotate = |v: [__m256d; 3]| {
+            let [vx, vy, vz] = v;
+            let tx = mul(sub(mul(y, vz), mul(z, vy)), two);
+            let ty = mul(sub(mul(z, vx), mul(x, vz)), two);
+            let tz = mul(sub(mul(x, vy), mul(y, vx)), two);
+            let cx = sub(mul(y, tz), mul(z, ty));
+            let cy = sub(mul(z, tx), mul(x, tz));
+            let cz = sub(mul(x, ty), mul(y, tx));
+            [
+                add(add(mul(tx, w), cx), vx),
+                add(add(mul(ty, w), cy), vy),
+                add(add(mul(tz, w), cz), vz),
+            ]
+        };
+        let [a, b, c] = &plan.tip_point;
+        let point = rotate([ld(a), ld(b), ld(c)]);
+        let [a, b, c] = &plan.tip_normal;
+        let normal = rotate([ld(a), ld(b), ld(c)]);
+        let point = [
+            lanes(add(point[0], px)),
+            lanes(add(point[1], py)),
+            lanes(add(point[2], pz)),
+        ];
+        let normal = [lanes(normal[0]), lanes(normal[1]), lanes(normal[2])];
+        for l in 0..plan.fingers {
+            if changed & (1 << l) != 0 {
+                out.tips[plan.first + l] = super::super::TipFrame {
+                    point: Vec3::new(point[0][l], point[1][l], point[2][l]),
+                    normal: Vec3::new(normal[0][l], normal[1][l], normal[2][l]),
+                };
+            }
+        }
     }
 }
 
@@ -936,20 +985,25 @@ impl Hand {
                     links: &mut out.links,
                     values: &mut out.joint_values,
                     far: &mut *far,
+                    tips: &mut out.tips,
                 };
+                let mut tips_done = false;
                 #[cfg(target_arch = "x86_64")]
                 if has_avx2() {
                     // SAFETY: the processor has AVX2 (checked just above).
                     unsafe { avx2::forward(g, dofs, bases, pass, o) };
+                    tips_done = true;
                 } else {
                     forward_body(g, dofs, bases, pass, o);
                 }
                 #[cfg(not(target_arch = "x86_64"))]
                 forward_body(g, dofs, bases, pass, o);
                 for (l, _) in flags.iter().enumerate().filter(|(_, c)| **c) {
-                    let f = &self.fingers[fi + l];
-                    let last = &out.links[f.first_joint + f.joints.len() - 1];
-                    out.tips[fi + l] = super::kinematics::tip_frame(f, last);
+                    if !tips_done {
+                        let f = &self.fingers[fi + l];
+                        let last = &out.links[f.first_joint + f.joints.len() - 1];
+                        out.tips[fi + l] = super::kinematics::tip_frame(f, last);
+                    }
                     if probe.is_some() {
                         far[fi + l] |= MEASURED;
                     }
@@ -1210,6 +1264,7 @@ mod tests {
                     links: &mut plain.links,
                     values: &mut plain.joint_values,
                     far: &mut far_plain,
+                    tips: &mut plain.tips,
                 };
                 forward_body(g, &dofs, &bases, pass, out);
                 // The lanes' far links: those of the portable lanes, none where a finger was
