@@ -128,28 +128,44 @@ fn detect_tip(
     opts: &ContactOptions,
     fi: usize,
 ) -> (Real, Option<Contact>, Option<LinkHit>) {
+    // A report without links allocates nothing.
+    let mut r = FingerReport::default();
+    detect_tip_into(hand, frames, object, opts, fi, &mut r);
+    (r.tip_gap, r.contact, r.tip_penetration)
+}
+
+/// [`detect_tip`] written into `report`'s pad fields in place (most pads are free: two
+/// `None`s and a gap, no copy of a whole contact).
+#[inline(always)]
+fn detect_tip_into(
+    hand: &Hand,
+    frames: &HandFrames,
+    object: &Object,
+    opts: &ContactOptions,
+    fi: usize,
+    report: &mut FingerReport,
+) {
     let tol = opts.tolerance;
     let tip = frames.fingertips()[fi];
     let s = object.query(&tip.point);
     let gap = s.distance - hand.fingers()[fi].tip.radius;
+    report.tip_gap = gap;
+    report.contact = None;
+    report.tip_penetration = None;
     if gap < -tol {
-        let hit = LinkHit {
+        report.tip_penetration = Some(LinkHit {
             link: LinkId::Fingertip { finger: fi },
             gap,
-        };
-        (gap, None, Some(hit))
+        });
     } else if gap <= tol {
-        let c = Contact {
+        report.contact = Some(Contact {
             point: s.point,
             normal: -s.normal,
             mu: object.friction(),
             finger: fi,
             model: opts.model,
             gap,
-        };
-        (gap, Some(c), None)
-    } else {
-        (gap, None, None)
+        });
     }
 }
 
@@ -300,8 +316,7 @@ pub fn screen_fingers_into(
         if !changed[fi] {
             continue;
         }
-        (report.tip_gap, report.contact, report.tip_penetration) =
-            detect_tip(hand, frames, object, opts, fi);
+        detect_tip_into(hand, frames, object, opts, fi, report);
         report.penetrations.clear();
         report.link_contacts.clear();
         let stop = fi < 64 && stop & (1 << fi) != 0;
