@@ -195,6 +195,8 @@ pub struct GraspProblem {
     finger_drives: Vec<Vec<usize>>,
     /// The fingers (a bit each, as in a note) that have variables to redraw.
     redrawable: u64,
+    /// The object's probe at the settings' tolerance ([`Object::probe`]).
+    probe: Option<crate::hand::Probe>,
 }
 
 /// Per-thread scratch space for evaluations.
@@ -282,6 +284,7 @@ impl GraspProblem {
                 d
             })
             .collect();
+        let probe = object.probe(settings.tolerance);
         let mut p = GraspProblem {
             hand,
             object,
@@ -291,6 +294,7 @@ impl GraspProblem {
             metrics,
             ctx,
             name,
+            probe,
             redrawable: (finger_dofs.iter().enumerate().take(NOTE_FINGERS))
                 .filter(|(_, d)| !d.is_empty())
                 .fold(0u64, |m, (f, _)| m | 1 << f),
@@ -886,7 +890,11 @@ impl GraspProblem {
         }
         // The lanes measure the links against the object's bounding sphere as they pose
         // them, so detection skips the far ones (most) without testing them.
-        let probe = self.object.probe(copts.tolerance);
+        let probe = if copts.tolerance.to_bits() == self.settings.tolerance.to_bits() {
+            self.probe
+        } else {
+            self.object.probe(copts.tolerance)
+        };
         let (changed, far) = (&p.changed, &mut p.far);
         self.hand
             .forward_fingers_probed(changed, &ws.dofs, &mut ws.frames, probe, far);

@@ -697,7 +697,7 @@ mod avx2 {
         base: &Iso3,
         (values, links): (&mut [Real], &mut [Iso3]),
         probe: Option<(&Probe, &[Option<super::Core>])>,
-    ) -> (Iso3, u64) {
+    ) -> (super::super::TipFrame, u64) {
         let mut word = super::MEASURED;
         let centre = probe.map(|(p, _)| _mm256_setr_pd(p.center.x, p.center.y, p.center.z, 0.0));
         let r = base.rotation.quaternion();
@@ -767,12 +767,24 @@ mod avx2 {
                 );
             }
         }
-        let (nq, nt) = (lanes(q), lanes(t));
-        let last = Iso3::from_parts(
-            na::Translation3::new(nt[0], nt[1], nt[2]),
-            Rot3::new_unchecked(na::Quaternion::new(nq[3], nq[0], nq[1], nq[2])),
-        );
-        (last, word)
+        // The fingertip by the last frame, as `kinematics::tip_frame` maps it (nalgebra's
+        // rotation of a vector: `t w + u x t + v` with `t = 2 (u x v)`).
+        let yzx = |v| _mm256_permute4x64_pd::<0b11_00_10_01>(v);
+        let zxy = |v| _mm256_permute4x64_pd::<0b11_01_00_10>(v);
+        let w = _mm256_permute4x64_pd::<0b11_11_11_11>(q);
+        let rotate = |v: &Vec3| {
+            let v = _mm256_setr_pd(v.x, v.y, v.z, 0.0);
+            let tv = mul(sub(mul(yzx(q), zxy(v)), mul(zxy(q), yzx(v))), two);
+            let c = sub(mul(yzx(q), zxy(tv)), mul(zxy(q), yzx(tv)));
+            add(add(mul(tv, w), c), v)
+        };
+        let point = lanes(add(rotate(&f.tip.point), t));
+        let normal = lanes(rotate(&f.tip.normal));
+        let tip = super::super::TipFrame {
+            point: Vec3::new(point[0], point[1], point[2]),
+            normal: Vec3::new(normal[0], normal[1], normal[2]),
+        };
+        (tip, word)
     }
 
     /// [`super::Core::far`] for the link frame `q` (`[x, y, z, w]`), `t` (position) and the
@@ -1028,7 +1040,7 @@ impl Hand {
         let f = &self.fingers[fi];
         let range = f.first_joint..f.first_joint + f.joints.len();
         // SAFETY: the caller guarantees AVX2.
-        let (last, _) = unsafe {
+        let (tip, _) = unsafe {
             avx2::forward_one(
                 f,
                 &self.half_twist[range.clone()],
@@ -1038,7 +1050,7 @@ impl Hand {
                 None,
             )
         };
-        out.tips[fi] = super::kinematics::tip_frame(f, &last);
+        out.tips[fi] = tip;
     }
 
     /// [`Hand::forward_finger_unchecked`], and with a probe its links measured as the lanes
@@ -1057,7 +1069,7 @@ impl Hand {
             let range = f.first_joint..f.first_joint + f.joints.len();
             let cores = &self.cores[range.clone()];
             // SAFETY: the processor has AVX2 (checked just above).
-            let (last, word) = unsafe {
+            let (tip, word) = unsafe {
                 avx2::forward_one(
                     f,
                     &self.half_twist[range.clone()],
@@ -1067,7 +1079,7 @@ impl Hand {
                     probe.as_ref().map(|p| (p, cores)),
                 )
             };
-            out.tips[fi] = super::kinematics::tip_frame(f, &last);
+            out.tips[fi] = tip;
             if probe.is_some() {
                 far[fi] = word;
             }
