@@ -13,7 +13,10 @@
 //!
 //! **Contacts.** [`ContactMode::Paper`]: fingertip positions come straight from the joint
 //! angles; a fingertip within the contact tolerance of the surface touches; a finger that
-//! penetrates makes the particle infeasible and is regenerated (Step 1 of the paper).
+//! penetrates makes the particle infeasible and is regenerated (Step 1 of the paper): its
+//! variables are redrawn, once however many of its bodies penetrate, the fingers in order. A
+//! particle with such a finger is screened ([`Problem::screen`]) rather than evaluated:
+//! detection stops at each finger's first penetration and no metric is computed.
 //! [`ContactMode::Close`] (default): the particle is a pre-shape and every finger closes until
 //! first touch ([`crate::contact::Closer`]). With the fixed wrist, the swarm's first particle
 //! starts at the open hand, whose closing the wrist's placement was chosen for

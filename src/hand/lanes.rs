@@ -7,11 +7,12 @@
 //! with their probe (below). Elsewhere the portable lanes (arrays the compiler vectorises as
 //! it can) do the same. A finger posed alone (the little finger, a redrawn finger) has its
 //! own AVX2 kernel, its quaternion in one register and its position in another: 570
-//! instructions against 1,010 for the portable path (callgrind, in the paper's PSO). Every lane performs exactly the operations of the
-//! one-finger path ([`Hand::forward_finger_unchecked`]: the same products and sums in the
-//! same order, no fused multiply-add), so the frames are the same bits whichever path
-//! computes them, and a search's results do not depend on which fingers were posed together
-//! (tested).
+//! instructions against 1,010 for the portable path (callgrind, in the paper's PSO), and
+//! with the lanes it maps the fingertip from the last frame still in registers. Every lane
+//! performs exactly the operations of the one-finger path
+//! ([`Hand::forward_finger_unchecked`]: the same products and sums in the same order, no
+//! fused multiply-add), so the frames are the same bits whichever path computes them, and a
+//! search's results do not depend on which fingers were posed together (tested).
 //!
 //! Given a [`Probe`] (a ball: [`crate::object::Object::probe`] gives the object's bounding
 //! sphere widened by the contact tolerance), the lanes also measure each link's one ball or
