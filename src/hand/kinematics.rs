@@ -207,7 +207,7 @@ impl Hand {
         #[cfg(target_arch = "x86_64")]
         if finger < 64 && self.dh_fingers & (1 << finger) != 0 && super::lanes::has_avx2() {
             // SAFETY: the processor has AVX2 (checked just above).
-            unsafe { self.forward_finger_avx2(finger, dofs, out) };
+            unsafe { self.forward_finger_avx2(finger, dofs, out, None) };
             return;
         }
         self.forward_finger_portable(finger, dofs, out);

@@ -1027,7 +1027,8 @@ impl Hand {
     }
 
     /// [`Hand::forward_finger_unchecked`] by the one-finger AVX2 kernel: finger `fi` must be
-    /// a chain of DH joints.
+    /// a chain of DH joints. With a probe, its links measured as [`Hand::forward_finger_probed`]
+    /// reports them (the word returned; [`MEASURED`] alone without a probe).
     ///
     /// # Safety
     /// The processor must have AVX2.
@@ -1037,21 +1038,24 @@ impl Hand {
         fi: usize,
         dofs: &[Real],
         out: &mut super::HandFrames,
-    ) {
+        probe: Option<&Probe>,
+    ) -> u64 {
         let f = &self.fingers[fi];
         let range = f.first_joint..f.first_joint + f.joints.len();
+        let cores = &self.cores[range.clone()];
         // SAFETY: the caller guarantees AVX2.
-        let (tip, _) = unsafe {
+        let (tip, word) = unsafe {
             avx2::forward_one(
                 f,
                 &self.half_twist[range.clone()],
                 dofs,
                 &out.bases[fi],
                 (&mut out.joint_values[range.clone()], &mut out.links[range]),
-                None,
+                probe.map(|p| (p, cores)),
             )
         };
         out.tips[fi] = tip;
+        word
     }
 
     /// [`Hand::forward_finger_unchecked`], and with a probe its links measured as the lanes
@@ -1066,21 +1070,8 @@ impl Hand {
     ) {
         #[cfg(target_arch = "x86_64")]
         if fi < 64 && self.dh_fingers & (1 << fi) != 0 && has_avx2() {
-            let f = &self.fingers[fi];
-            let range = f.first_joint..f.first_joint + f.joints.len();
-            let cores = &self.cores[range.clone()];
             // SAFETY: the processor has AVX2 (checked just above).
-            let (tip, word) = unsafe {
-                avx2::forward_one(
-                    f,
-                    &self.half_twist[range.clone()],
-                    dofs,
-                    &out.bases[fi],
-                    (&mut out.joint_values[range.clone()], &mut out.links[range]),
-                    probe.as_ref().map(|p| (p, cores)),
-                )
-            };
-            out.tips[fi] = tip;
+            let word = unsafe { self.forward_finger_avx2(fi, dofs, out, probe.as_ref()) };
             if probe.is_some() {
                 far[fi] = word;
             }
@@ -1191,7 +1182,7 @@ mod tests {
                     hand.set_palm_unchecked(&wrist, &mut b);
                     for fi in 0..hand.fingers.len() {
                         // SAFETY: the processor has AVX2 (checked above).
-                        unsafe { hand.forward_finger_avx2(fi, &dofs, &mut a) };
+                        unsafe { hand.forward_finger_avx2(fi, &dofs, &mut a, None) };
                         hand.forward_finger_portable(fi, &dofs, &mut b);
                     }
                     assert!(same_bits(&a, &b), "trial {trial}");

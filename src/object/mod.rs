@@ -539,12 +539,7 @@ impl Object {
     ) -> Clearance {
         let com = self.center_of_mass();
         let ab = b - a;
-        let l2 = ab.norm_squared();
-        let t = if l2 > 0.0 {
-            ((com - a).dot(&ab) / l2).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
+        let t = segment_param(a, &ab, &com);
         // `segment_point_distance`'s closest point, which `ball_clearance` would query.
         let c = a + ab * t;
         let d = c - com;
@@ -794,13 +789,19 @@ fn far(bound: Real, p: &Vec3, com: &Vec3) -> Clearance {
 /// Distance from `p` to segment `ab`, and the parameter of the closest point.
 pub(crate) fn segment_point_distance(a: &Vec3, b: &Vec3, p: &Vec3) -> (Real, Real) {
     let ab = b - a;
+    let t = segment_param(a, &ab, p);
+    ((a + ab * t - p).norm(), t)
+}
+
+/// The parameter in `[0, 1]` of the point of segment `a`, `a + ab` closest to `p`.
+#[inline]
+fn segment_param(a: &Vec3, ab: &Vec3, p: &Vec3) -> Real {
     let l2 = ab.norm_squared();
-    let t = if l2 > 0.0 {
-        ((p - a).dot(&ab) / l2).clamp(0.0, 1.0)
+    if l2 > 0.0 {
+        ((p - a).dot(ab) / l2).clamp(0.0, 1.0)
     } else {
         0.0
-    };
-    ((a + ab * t - p).norm(), t)
+    }
 }
 
 /// The minimum of a convex function on `[0, 1]`, as [`convex_min`] found it.
