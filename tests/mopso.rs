@@ -187,6 +187,80 @@ fn pso_converges_and_regenerates_infeasible_particles() {
     }
 }
 
+/// [`Regen`] that screens: an `x0 < 0` is regenerated without being evaluated (the note is
+/// unused), and evaluations are counted.
+struct Screened {
+    inner: Regen,
+    evaluated: AtomicUsize,
+    screened: AtomicUsize,
+}
+impl Problem for Screened {
+    type Workspace = ();
+    fn name(&self) -> &str {
+        self.inner.name()
+    }
+    fn num_variables(&self) -> usize {
+        self.inner.num_variables()
+    }
+    fn num_objectives(&self) -> usize {
+        self.inner.num_objectives()
+    }
+    fn bounds(&self, i: usize) -> (f64, f64) {
+        self.inner.bounds(i)
+    }
+    fn new_workspace(&self) {}
+    fn evaluate(&self, x: &[f64], f: &mut [f64], ws: &mut ()) -> f64 {
+        self.evaluated.fetch_add(1, Ordering::Relaxed);
+        self.inner.evaluate(x, f, ws)
+    }
+    fn regenerate(&self, x: &mut [f64], ws: &mut (), rng: &mut SwarmRng) -> bool {
+        self.inner.regenerate(x, ws, rng)
+    }
+    fn screen(&self, x: &[f64], _: &mut ()) -> Option<u64> {
+        let doomed = x[0] < 0.0;
+        self.screened
+            .fetch_add(usize::from(doomed), Ordering::Relaxed);
+        doomed.then_some(1)
+    }
+}
+
+#[test]
+fn a_screened_row_is_regenerated_without_its_evaluation_and_the_run_is_the_same() {
+    // The paper's PSO with one regeneration a row: a row its problem screens as certain to
+    // be regenerated is redrawn without being evaluated, the same draws, the same run.
+    let make = || Regen {
+        calls: AtomicUsize::new(0),
+    };
+    let d = Driver::new(Termination::iterations(30));
+    let (plain, screened) = (
+        make(),
+        Screened {
+            inner: make(),
+            evaluated: AtomicUsize::new(0),
+            screened: AtomicUsize::new(0),
+        },
+    );
+    let (_, a) = d.run(&Pso::default(), &plain, 4, &mut []);
+    let (_, b) = d.run(&Pso::default(), &screened, 4, &mut []);
+    assert_eq!(a.archive, b.archive);
+    assert_eq!(a.progress, b.progress);
+    let best = |r: &graspswarm::mopso::RunResult| -> Vec<Vec<f64>> {
+        r.history.iter().map(|h| h.best.clone()).collect()
+    };
+    assert_eq!(best(&a), best(&b));
+    // Every screened row skipped one evaluation, still counted as one.
+    let (n, s) = (
+        screened.evaluated.load(Ordering::Relaxed),
+        screened.screened.load(Ordering::Relaxed),
+    );
+    assert!(s > 100, "{s} rows screened");
+    assert_eq!(n + s, b.progress.evaluations, "{n} evaluated, {s} screened");
+    assert_eq!(
+        plain.calls.load(Ordering::Relaxed),
+        screened.inner.calls.load(Ordering::Relaxed)
+    );
+}
+
 #[test]
 fn termination_history_and_observers() {
     struct Count(usize);
