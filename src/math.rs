@@ -58,6 +58,47 @@ pub fn deg(x: Real) -> Real {
     x.to_radians()
 }
 
+/// The vector instructions the SIMD kernels (the hand's lanes, the epsilon search's
+/// supports) may use: the widest the processor has, or none where the environment variable
+/// [`PORTABLE_ENV`] is set to anything but `0` or nothing when the process first asks, so a
+/// run can be checked against the portable paths (the same bits: tested end to end).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub(crate) enum Simd {
+    /// The portable paths only.
+    None,
+    /// AVX2 (256-bit).
+    Avx2,
+    /// AVX-512F (512-bit) and AVX2.
+    Avx512,
+}
+
+/// The environment variable that keeps every computation on its portable path ([`simd`]).
+pub const PORTABLE_ENV: &str = "GRASPSWARM_PORTABLE";
+
+/// The [`Simd`] level of this process (decided once).
+#[inline]
+pub(crate) fn simd() -> Simd {
+    static LEVEL: std::sync::OnceLock<Simd> = std::sync::OnceLock::new();
+    *LEVEL.get_or_init(|| {
+        let portable = std::env::var_os(PORTABLE_ENV).is_some_and(|v| !v.is_empty() && v != "0");
+        if portable {
+            return Simd::None;
+        }
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx512f")
+                && std::arch::is_x86_feature_detected!("avx2")
+            {
+                return Simd::Avx512;
+            }
+            if std::arch::is_x86_feature_detected!("avx2") {
+                return Simd::Avx2;
+            }
+        }
+        Simd::None
+    })
+}
+
 /// True when every component is finite.
 #[inline]
 pub fn finite3(v: &Vec3) -> bool {

@@ -388,6 +388,52 @@ fn paper_mode_pso_finds_fingertip_contacts() {
 }
 
 #[test]
+fn the_portable_paths_give_the_same_grasps() {
+    // Every SIMD kernel (the hand's lanes and its one-finger kernel, the epsilon search's
+    // supports) against the portable paths, end to end: the paper's PSO on the cube and
+    // plan's defaults on the sphere give the same JSON (every metric of every grasp, to the
+    // last digit) when the environment keeps the process to its portable paths.
+    let exe = env!("CARGO_BIN_EXE_graspswarm");
+    let common = ["plan", "--no-db", "--quiet", "--format", "json"];
+    let paper = [
+        "--algorithm",
+        "pso",
+        "--objectives",
+        "stability",
+        "--contact-mode",
+        "paper",
+        "--object",
+        "cube",
+        "--iterations",
+        "20",
+    ];
+    let defaults = ["--particles", "40", "--iterations", "10"];
+    for extra in [&paper[..], &defaults[..]] {
+        let run = |portable: bool| {
+            let mut c = Command::new(exe);
+            c.args(common).args(extra);
+            if portable {
+                c.env(graspswarm::math::PORTABLE_ENV, "1");
+            } else {
+                c.env_remove(graspswarm::math::PORTABLE_ENV);
+            }
+            let out = c.output().unwrap();
+            assert!(
+                out.status.success(),
+                "{}",
+                String::from_utf8_lossy(&out.stderr)
+            );
+            let mut v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+            v.as_object_mut().unwrap().remove("seconds");
+            v
+        };
+        let (fast, portable) = (run(false), run(true));
+        assert!(!fast["grasps"].as_array().unwrap().is_empty(), "{extra:?}");
+        assert_eq!(fast, portable, "{extra:?}");
+    }
+}
+
+#[test]
 fn plan_command_table_json_and_errors() {
     let exe = env!("CARGO_BIN_EXE_graspswarm");
     let out = Command::new(exe)

@@ -40,11 +40,12 @@ use nalgebra as na;
 /// joint step fit the sixteen AVX2 registers.
 pub(crate) const LANES: usize = 4;
 
-/// Whether the processor has AVX2 (the standard library caches the answer).
+/// Whether the AVX2 kernels may run: the processor has AVX2 and the process was not asked to
+/// keep to the portable paths ([`crate::math::simd`]).
 #[cfg(target_arch = "x86_64")]
 #[inline]
 pub(crate) fn has_avx2() -> bool {
-    std::arch::is_x86_feature_detected!("avx2")
+    crate::math::simd() >= crate::math::Simd::Avx2
 }
 
 /// One value per finger.

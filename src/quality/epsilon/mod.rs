@@ -286,12 +286,13 @@ mod wide {
 fn support_blocks(ws: &[ContactWrenches], blocks: &[Block], norm: Norm, out: &mut Vec<Real>) {
     #[cfg(target_arch = "x86_64")]
     {
-        if std::arch::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the processor has AVX-512F (checked just above).
+        use crate::math::{simd, Simd};
+        if simd() == Simd::Avx512 {
+            // SAFETY: the processor has AVX-512F (`simd` checked it).
             return unsafe { wide::avx512(ws, blocks, norm, out) };
         }
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the processor has AVX2 (checked just above).
+        if simd() == Simd::Avx2 {
+            // SAFETY: the processor has AVX2 (`simd` checked it).
             return unsafe { wide::avx2(ws, blocks, norm, out) };
         }
     }
