@@ -72,7 +72,13 @@ pub(crate) enum Simd {
     Avx512,
 }
 
-/// The environment variable that keeps every computation on its portable path ([`simd`]).
+/// The environment variable that keeps every computation on its portable path: set to
+/// anything but `0` (or nothing) when a process first poses a hand or searches an epsilon,
+/// no SIMD kernel runs; the results are the same bits.
+///
+/// ```
+/// assert_eq!(graspswarm::math::PORTABLE_ENV, "GRASPSWARM_PORTABLE");
+/// ```
 pub const PORTABLE_ENV: &str = "GRASPSWARM_PORTABLE";
 
 /// The [`Simd`] level of this process (decided once).
