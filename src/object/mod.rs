@@ -523,10 +523,9 @@ impl Object {
         self.query(p).distance < 0.0
     }
 
-    /// Clearance of a ball of `radius` centred at `c` (world): exact for every shape.
-    /// A capsule (axis `a`-`b`, world) on this sphere (radius `big`, its torque scale; its
-    /// centre the centre of mass): the general path's numbers with one distance where it
-    /// takes two (the bounding-sphere bound and the query's distance of the closest axis
+    /// A capsule (axis `a`-`b`, world) on this sphere (radius `big`, which is its torque
+    /// scale; its centre the centre of mass): the general path's numbers with one distance
+    /// where it takes two (the bounding-sphere bound and the query's gap of the closest axis
     /// point are the same operations on the same values here).
     #[inline]
     fn capsule_ball_clearance(
@@ -544,9 +543,9 @@ impl Object {
         let c = a + ab * t;
         let d = c - com;
         let l = d.norm();
-        let bound = l - self.torque_scale - radius;
-        if bound > max_gap {
-            return far(bound, a, &com);
+        let gap = (l - big) - radius;
+        if gap > max_gap {
+            return far(gap, a, &com);
         }
         let n = if l > 1e-300 {
             d / l
@@ -554,13 +553,14 @@ impl Object {
             self.rot * Vec3::z()
         };
         Clearance {
-            gap: (l - big) - radius,
+            gap,
             on_geometry: c - n * radius,
             on_object: n * big + com,
             normal: n,
         }
     }
 
+    /// Clearance of a ball of `radius` centred at `c` (world): exact for every shape.
     fn ball_clearance(&self, c: &Vec3, radius: Real) -> Clearance {
         let s = self.query(c);
         Clearance {
