@@ -560,6 +560,26 @@ mod avx2 {
         _mm256_min_pd(a, b)
     }
 
+    /// A 3-vector's components `(y, z, x)` in lanes 0-2 (lane 3 kept).
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn yzx(v: __m256d) -> __m256d {
+        _mm256_permute4x64_pd::<0b11_00_10_01>(v)
+    }
+    /// A 3-vector's components `(z, x, y)` in lanes 0-2 (lane 3 kept).
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn zxy(v: __m256d) -> __m256d {
+        _mm256_permute4x64_pd::<0b11_01_00_10>(v)
+    }
+    /// The cross product of the 3-vectors in lanes 0-2, component by component as
+    /// nalgebra's `cross` (`u.y v.z - u.z v.y`, ...); lane 3 is `u3 v3 - u3 v3`.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn cross(u: __m256d, v: __m256d) -> __m256d {
+        sub(mul(yzx(u), zxy(v)), mul(zxy(u), yzx(v)))
+    }
+
     /// `super::sin_cos`.
     #[inline]
     #[target_feature(enable = "avx2")]
@@ -747,15 +767,8 @@ mod avx2 {
                 // The translation (a cos, a sin, d) rotated by `q`: v + w s + u x s with
                 // s = 2 u x v (`u` the vector part; lane 3 unused).
                 let v = _mm256_setr_pd(a * ct[k], a * st[k], d, 0.0);
-                let u_yzx = _mm256_permute4x64_pd::<0b11_00_10_01>(q);
-                let u_zxy = _mm256_permute4x64_pd::<0b11_01_00_10>(q);
-                let v_yzx = _mm256_permute4x64_pd::<0b11_00_10_01>(v);
-                let v_zxy = _mm256_permute4x64_pd::<0b11_01_00_10>(v);
-                let sv = mul(two, sub(mul(u_yzx, v_zxy), mul(u_zxy, v_yzx)));
-                let s_yzx = _mm256_permute4x64_pd::<0b11_00_10_01>(sv);
-                let s_zxy = _mm256_permute4x64_pd::<0b11_01_00_10>(sv);
-                let cross = sub(mul(u_yzx, s_zxy), mul(u_zxy, s_yzx));
-                t = add(add(add(t, v), mul(w, sv)), cross);
+                let sv = mul(two, cross(q, v));
+                t = add(add(add(t, v), mul(w, sv)), cross(q, sv));
                 q = n;
                 if let (Some((probe, cores)), Some(c)) = (probe, centre) {
                     if let Some(Some(core)) = cores.get(joint).filter(|_| joint < 63) {
@@ -771,14 +784,11 @@ mod avx2 {
         }
         // The fingertip by the last frame, as `kinematics::tip_frame` maps it (nalgebra's
         // rotation of a vector: `t w + u x t + v` with `t = 2 (u x v)`).
-        let yzx = |v| _mm256_permute4x64_pd::<0b11_00_10_01>(v);
-        let zxy = |v| _mm256_permute4x64_pd::<0b11_01_00_10>(v);
         let w = _mm256_permute4x64_pd::<0b11_11_11_11>(q);
         let rotate = |v: &Vec3| {
             let v = _mm256_setr_pd(v.x, v.y, v.z, 0.0);
-            let tv = mul(sub(mul(yzx(q), zxy(v)), mul(zxy(q), yzx(v))), two);
-            let c = sub(mul(yzx(q), zxy(tv)), mul(zxy(q), yzx(tv)));
-            add(add(mul(tv, w), c), v)
+            let tv = mul(cross(q, v), two);
+            add(add(mul(tv, w), cross(q, tv)), v)
         };
         let point = lanes(add(rotate(&f.tip.point), t));
         let normal = lanes(rotate(&f.tip.normal));
@@ -795,15 +805,10 @@ mod avx2 {
     #[inline]
     #[target_feature(enable = "avx2")]
     fn core_far(q: __m256d, t: __m256d, c: __m256d, core: &super::Core, probe: &Probe) -> bool {
-        let yzx = |v| _mm256_permute4x64_pd::<0b11_00_10_01>(v);
-        let zxy = |v| _mm256_permute4x64_pd::<0b11_01_00_10>(v);
         let w = _mm256_permute4x64_pd::<0b11_11_11_11>(q);
         let v = sub(c, t);
-        let s = mul(set(2.0), sub(mul(yzx(q), zxy(v)), mul(zxy(q), yzx(v))));
-        let local = add(
-            sub(v, mul(w, s)),
-            sub(mul(yzx(q), zxy(s)), mul(zxy(q), yzx(s))),
-        );
+        let s = mul(set(2.0), cross(q, v));
+        let local = add(sub(v, mul(w, s)), cross(q, s));
         let cab = _mm256_setr_pd(core.cab.x, core.cab.y, core.cab.z, 0.0);
         let ac = sub(local, _mm256_setr_pd(core.ca.x, core.ca.y, core.ca.z, 0.0));
         let p = lanes(mul(ac, cab));
