@@ -612,7 +612,7 @@ impl Problem for GraspProblem {
         let wrist = self.decode_wrist(x);
         let copts = self.contact_options();
         match self.settings.contacts {
-            ContactMode::Paper => self.pose_paper(&wrist, &copts, ws),
+            ContactMode::Paper => self.pose_paper(&wrist, ws),
             ContactMode::Close => {
                 ws.posed.valid = false;
                 if !self.close_fingers(&wrist, ws) {
@@ -694,15 +694,14 @@ impl Problem for GraspProblem {
         }
         let wrist = self.decode_wrist(x);
         // A finger that will be redrawn needs no more detection than its first penetration.
-        let redrawable = self.redrawable;
-        self.pose_paper_parts(&wrist, &self.contact_options(), redrawable, ws);
+        self.pose_paper_parts(&wrist, self.redrawable, ws);
         let fingers = &ws.posed.fingers;
         let penetrating = fingers.iter().map(|f| {
             let hit = f.tip_penetration.as_ref().or(f.penetrations.first());
             hit.map(|h| h.link)
         });
         let note = penetration_note(penetrating.flatten());
-        (note & redrawable != 0).then_some(note)
+        (note & self.redrawable != 0).then_some(note)
     }
     fn regenerate(&self, x: &mut [Real], ws: &mut Workspace, rng: &mut SwarmRng) -> bool {
         if self.settings.contacts != ContactMode::Paper {
@@ -712,7 +711,7 @@ impl Problem for GraspProblem {
         let n = self.hand.dof_count();
         ws.dofs.copy_from_slice(&x[..n]);
         let wrist = self.decode_wrist(x);
-        self.pose_paper(&wrist, &self.contact_options(), ws);
+        self.pose_paper(&wrist, ws);
         let note = penetration_note(ws.report.penetrations.iter().map(|h| h.link));
         if note & NOTE_VALID != 0 {
             return self.redraw_fingers(note, x, rng);
@@ -858,8 +857,8 @@ impl GraspProblem {
     /// `paper` mode: the frames and the contact report of `ws.dofs` at `wrist`, recomputing
     /// only the fingers whose variables changed since the workspace last posed the hand (all
     /// of them when the wrist moved) and the palm when the wrist moved.
-    fn pose_paper(&self, wrist: &Iso3, copts: &ContactOptions, ws: &mut Workspace) {
-        self.pose_paper_parts(wrist, copts, 0, ws);
+    fn pose_paper(&self, wrist: &Iso3, ws: &mut Workspace) {
+        self.pose_paper_parts(wrist, 0, ws);
         let p = &ws.posed;
         ws.report.assemble(&p.fingers, &p.palm, &p.palm_touch);
     }
@@ -868,13 +867,8 @@ impl GraspProblem {
     /// finger and palm reports in `ws.posed` (`ws.report` is left as it was). A finger in
     /// `stop` (a bit each) stops its detection at its first penetration
     /// ([`screen_fingers_into`]); its report is then incomplete, and posed again next time.
-    fn pose_paper_parts(
-        &self,
-        wrist: &Iso3,
-        copts: &ContactOptions,
-        stop: u64,
-        ws: &mut Workspace,
-    ) {
+    fn pose_paper_parts(&self, wrist: &Iso3, stop: u64, ws: &mut Workspace) {
+        let copts = &self.contact_options();
         let p = &mut ws.posed;
         let moved = !p.valid || p.wrist != *wrist;
         if moved {
@@ -893,11 +887,7 @@ impl GraspProblem {
         }
         // The lanes measure the links against the object's bounding sphere as they pose
         // them, so detection skips the far ones (most) without testing them.
-        let probe = if copts.tolerance.to_bits() == self.settings.tolerance.to_bits() {
-            self.probe
-        } else {
-            self.object.probe(copts.tolerance)
-        };
+        let probe = self.probe;
         let (changed, far) = (&p.changed, &mut p.far);
         self.hand
             .forward_fingers_probed(changed, &ws.dofs, &mut ws.frames, probe, far);

@@ -96,8 +96,9 @@ fn joint_transform_fast(frame: &JointFrame, q: Real, (cb, sb): (Real, Real)) -> 
 }
 
 /// `t * joint_transform_fast(Dh { a, d, theta }, q, twist)` written out for the DH case,
-/// given `(sh, ch)`, the sine and cosine of half of `angle = theta + q`: the quaternion product with `(ch cb, ch sb, sh sb, sh cb)` and the
-/// rotation of the joint's translation `(a cos, a sin, d)` by `t`'s quaternion
+/// given `(sh, ch)`, the sine and cosine of half of `angle = theta + q`: the quaternion
+/// product with `(ch cb, ch sb, sh sb, sh cb)` and the rotation of the joint's translation
+/// `(a cos, a sin, d)` by `t`'s quaternion
 /// (`v + w s + u x s` with `s = 2 u x v`), without nalgebra's general isometry product.
 #[inline]
 fn dh_step(t: &Iso3, a: Real, d: Real, (sh, ch): (Real, Real), (cb, sb): (Real, Real)) -> Iso3 {

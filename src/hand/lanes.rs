@@ -1006,19 +1006,22 @@ impl Hand {
                     far: &mut *far,
                     tips: &mut out.tips,
                 };
-                let mut tips_done = false;
                 #[cfg(target_arch = "x86_64")]
-                if has_avx2() {
-                    // SAFETY: the processor has AVX2 (checked just above).
-                    unsafe { avx2::forward(g, dofs, bases, pass, o) };
-                    tips_done = true;
+                let simd = has_avx2();
+                #[cfg(not(target_arch = "x86_64"))]
+                let simd = false;
+                if simd {
+                    // SAFETY: the processor has AVX2 (`simd` is only true where it does).
+                    #[cfg(target_arch = "x86_64")]
+                    unsafe {
+                        avx2::forward(g, dofs, bases, pass, o)
+                    };
                 } else {
                     forward_body(g, dofs, bases, pass, o);
                 }
-                #[cfg(not(target_arch = "x86_64"))]
-                forward_body(g, dofs, bases, pass, o);
                 for (l, _) in flags.iter().enumerate().filter(|(_, c)| **c) {
-                    if !tips_done {
+                    // The AVX2 kernel maps the fingertips itself; the portable lanes leave them.
+                    if !simd {
                         let f = &self.fingers[fi + l];
                         let last = &out.links[f.first_joint + f.joints.len() - 1];
                         out.tips[fi + l] = super::kinematics::tip_frame(f, last);
