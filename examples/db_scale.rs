@@ -103,7 +103,7 @@ fn main() {
     let path = dir.join("scale.db");
     let mut db = Database::open(&path).unwrap();
     let hand = HandRecord::from_hand(&human_hand(), None);
-    let object = ObjectRecord::from_object(&Object::builtin("sphere").unwrap(), 1.0).unwrap();
+    let object = ObjectRecord::from_object(&Object::builtin("sphere").unwrap()).unwrap();
     let mut names: Vec<String> = graspswarm::quality::metric_names()
         .iter()
         .map(|s| s.to_string())

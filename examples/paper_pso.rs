@@ -17,7 +17,7 @@ fn main() {
         wrist: WristMode::Fixed {
             approach: UnitVec3::new_normalize(-Vec3::z()),
         },
-        objectives: vec!["stability".into()],
+        objectives: vec![graspswarm::quality::Metric::Stability],
         ..Default::default()
     };
     let object = std::env::args().nth(1).unwrap_or_else(|| "sphere".into());

@@ -43,7 +43,7 @@ fn problem(object: &str, mode: ContactMode, objectives: &[&str]) -> GraspProblem
     let settings = GraspSettings {
         contacts: mode,
         wrist,
-        objectives: objectives.iter().map(|s| s.to_string()).collect(),
+        objectives: objectives.iter().map(|s| s.parse().unwrap()).collect(),
         ..defaults
     };
     GraspProblem::new(human_hand(), object, settings).unwrap()

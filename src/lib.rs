@@ -26,6 +26,7 @@ pub mod hand;
 pub mod math;
 pub mod mopso;
 pub mod object;
+pub mod plan;
 pub mod plot;
 pub mod quality;
 

@@ -25,6 +25,9 @@ pub type Rot3 = na::UnitQuaternion<Real>;
 pub type Iso3 = na::Isometry3<Real>;
 /// A 3x3 matrix.
 pub type Mat3 = na::Matrix3<Real>;
+/// The project's named, seedable and serialisable random generator (xoshiro256++): the
+/// engine's stream, and every seeded test or sampler.
+pub type SwarmRng = rand_xoshiro::Xoshiro256PlusPlus;
 
 /// nalgebra vector to glam vector (for parry).
 #[inline]

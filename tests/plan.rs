@@ -14,7 +14,7 @@ use std::process::Command;
 fn problem(object: &str, mode: ContactMode, objectives: &[&str]) -> GraspProblem {
     let settings = GraspSettings {
         contacts: mode,
-        objectives: objectives.iter().map(|s| s.to_string()).collect(),
+        objectives: objectives.iter().map(|s| s.parse().unwrap()).collect(),
         ..Default::default()
     };
     GraspProblem::new(human_hand(), Object::builtin(object).unwrap(), settings).unwrap()
@@ -123,7 +123,7 @@ fn mesh_grid_made_inside_the_parallel_evaluation() {
     let make = || {
         let settings = GraspSettings {
             wrist: graspswarm::grasp::WristMode::Free { start: None },
-            objectives: vec!["stability".into()],
+            objectives: vec![graspswarm::quality::Metric::Stability],
             ..Default::default()
         };
         let object = Object::from_mesh_file(apple, 1.0).unwrap();
@@ -170,7 +170,7 @@ fn paper_mode_reuses_unchanged_fingers_exactly() {
         let settings = GraspSettings {
             contacts: ContactMode::Paper,
             wrist,
-            objectives: vec!["stability".into()],
+            objectives: vec![graspswarm::quality::Metric::Stability],
             ..Default::default()
         };
         let p =

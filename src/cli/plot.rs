@@ -144,7 +144,7 @@ fn run_series(db: &Database, run: &RunSummary) -> Result<FrontSeries> {
     let cv: Vec<f64> = (0..last.front.len())
         .map(|i| if i < last.feasible { 0.0 } else { 1.0 })
         .collect();
-    let ranks = graspswarm::db::record::pareto_ranks(&last.front, &cv);
+    let ranks = graspswarm::mopso::pareto_ranks(&last.front, &cv);
     let signs = natural_signs(&run.objectives);
     Ok(FrontSeries::from_archive(
         format!("run {}: {} seed {}", run.id, run.algorithm, run.seed),

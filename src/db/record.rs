@@ -2,13 +2,10 @@
 //! They are serde types, so `db export --format json` and `plan --out` write them as they are.
 
 use crate::error::Result;
-use crate::grasp::{Grasp, GraspProblem};
 use crate::hand::Hand;
 use crate::math::{Iso3, Real};
-use crate::mopso::{dominance, Dominance};
 use crate::object::{Object, Shape};
 use crate::quality::input::ContactsFile;
-use crate::quality::{metric_by_name, metric_names};
 use serde::{Deserialize, Serialize};
 
 /// 64-bit FNV-1a over bytes: the content identity of hands and objects (stable across
@@ -86,8 +83,10 @@ pub struct ObjectRecord {
 }
 
 impl ObjectRecord {
-    /// The record of an object; a mesh object's file is read for its hash.
-    pub fn from_object(object: &Object, scale: Real) -> Result<ObjectRecord> {
+    /// The record of an object (with [`Object::scale`]); a mesh object's file is read for
+    /// its hash.
+    pub fn from_object(object: &Object) -> Result<ObjectRecord> {
+        let scale = object.scale();
         let shape = object.shape();
         let geometry: Vec<u8> = match (object.source(), shape) {
             (Some(path), Shape::Mesh(_)) => {
@@ -237,58 +236,6 @@ pub struct GraspRecord {
 }
 
 impl GraspRecord {
-    /// The record of an evaluated grasp, without the metrics beyond its objectives
-    /// (cheap: for history snapshots).
-    pub fn brief(problem: &GraspProblem, g: &Grasp, pareto_rank: usize) -> GraspRecord {
-        GraspRecord {
-            id: None,
-            run: None,
-            hand: None,
-            object: None,
-            dofs: g.dofs.clone(),
-            wrist: WristRecord::from_iso(&g.wrist),
-            quality_input: ContactsFile::from_contacts(&g.contacts, problem.context()),
-            fingers: g
-                .contacts
-                .iter()
-                .map(|c| problem.hand().fingers()[c.finger].name.clone())
-                .collect(),
-            feasible: g.violation <= 0.0,
-            violation: g.violation,
-            objectives: g.objectives.clone(),
-            pareto_rank,
-            metrics: problem
-                .settings()
-                .objectives
-                .iter()
-                .zip(&g.metrics)
-                .map(|(n, v)| MetricRecord {
-                    metric: n.clone(),
-                    value: v.value,
-                    status: v.status.name().into(),
-                })
-                .collect(),
-        }
-    }
-
-    /// The full record: every metric of [`metric_names`] evaluated on the contacts.
-    pub fn full(problem: &GraspProblem, g: &Grasp, pareto_rank: usize) -> GraspRecord {
-        let mut r = GraspRecord::brief(problem, g, pareto_rank);
-        r.metrics = metric_names()
-            .iter()
-            .filter_map(|n| metric_by_name(n))
-            .map(|m| {
-                let v = m.evaluate(&g.contacts, problem.context());
-                MetricRecord {
-                    metric: m.name().to_string(),
-                    value: v.value,
-                    status: v.status.name().into(),
-                }
-            })
-            .collect();
-        r
-    }
-
     /// The value of a metric, if stored and defined.
     pub fn metric(&self, name: &str) -> Option<Real> {
         self.metrics
@@ -330,46 +277,6 @@ pub const DOF_TOLERANCE: Real = 1e-4;
 /// Near-duplicate tolerance on the wrist (m, and unit-quaternion components).
 pub const WRIST_TOLERANCE: Real = 1e-5;
 
-/// Pareto ranks by non-dominated sorting with constrained dominance (0 = the first front).
-pub fn pareto_ranks(objectives: &[Vec<Real>], violations: &[Real]) -> Vec<usize> {
-    let n = objectives.len();
-    let mut dominated_by = vec![0usize; n];
-    let mut dominates: Vec<Vec<usize>> = vec![Vec::new(); n];
-    for i in 0..n {
-        for j in i + 1..n {
-            match dominance(&objectives[i], violations[i], &objectives[j], violations[j]) {
-                Dominance::First => {
-                    dominates[i].push(j);
-                    dominated_by[j] += 1;
-                }
-                Dominance::Second => {
-                    dominates[j].push(i);
-                    dominated_by[i] += 1;
-                }
-                Dominance::Neither => {}
-            }
-        }
-    }
-    let mut rank = vec![0usize; n];
-    let mut current: Vec<usize> = (0..n).filter(|&i| dominated_by[i] == 0).collect();
-    let mut r = 0;
-    while !current.is_empty() {
-        let mut next = Vec::new();
-        for &i in &current {
-            rank[i] = r;
-            for &j in &dominates[i] {
-                dominated_by[j] -= 1;
-                if dominated_by[j] == 0 {
-                    next.push(j);
-                }
-            }
-        }
-        current = next;
-        r += 1;
-    }
-    rank
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -382,22 +289,6 @@ mod tests {
         h = h.wrapping_mul(0x0100_0000_01b3);
         assert_eq!(h, 0xaf63_dc4c_8601_ec8c);
         assert_ne!(fnv1a(&[b"ab", b"c"]), fnv1a(&[b"a", b"bc"]));
-    }
-
-    #[test]
-    fn ranks_of_a_hand_made_set() {
-        // (1,3) (2,2) (3,1) front 0; (2,3) dominated by (1,3) and (2,2): rank 1;
-        // (3,3) dominated by (2,3): rank 2; infeasible last.
-        let f = vec![
-            vec![1.0, 3.0],
-            vec![2.0, 2.0],
-            vec![3.0, 1.0],
-            vec![2.0, 3.0],
-            vec![3.0, 3.0],
-            vec![0.0, 0.0],
-        ];
-        let cv = vec![0.0, 0.0, 0.0, 0.0, 0.0, 1.0];
-        assert_eq!(pareto_ranks(&f, &cv), vec![0, 0, 0, 1, 2, 3]);
     }
 
     #[test]

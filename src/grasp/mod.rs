@@ -52,7 +52,7 @@ use crate::mopso::{Problem, SwarmRng};
 use crate::object::Object;
 use crate::quality::hull_distance::task_cone_distance;
 use crate::quality::{
-    metric_by_name, Direction, GraspContext, MetricValue, QualityMetric, Status, TaskSet,
+    Direction, Metric, GraspContext, MetricValue, QualityMetric, Status, TaskSet,
 };
 use nalgebra as na;
 use rand::RngExt;
@@ -126,8 +126,8 @@ pub struct GraspSettings {
     pub wrist: WristMode,
     /// Contact mode.
     pub contacts: ContactMode,
-    /// Objective metric names.
-    pub objectives: Vec<String>,
+    /// Objective metrics.
+    pub objectives: Vec<Metric>,
     /// Task wrenches for force metrics.
     pub tasks: TaskSet,
     /// Minimum fingertip contacts.
@@ -161,6 +161,42 @@ impl GraspSettings {
     }
 }
 
+impl GraspSettings {
+    /// The objectives' metrics; no objective, an objective given twice, or one this build
+    /// lacks (`epsilon-l1-lin` without `qhull`) is an error.
+    ///
+    /// ```
+    /// use graspswarm::grasp::GraspSettings;
+    /// use graspswarm::quality::Metric;
+    /// let mut s = GraspSettings::default();
+    /// assert_eq!(s.metrics().unwrap().len(), 2);
+    /// s.objectives = vec![Metric::Mngf, Metric::Mngf];
+    /// let e = s.metrics().err().unwrap().to_string();
+    /// assert!(e.contains("'mngf' is given twice"), "{e}");
+    /// ```
+    pub fn metrics(&self) -> crate::Result<Vec<Box<dyn QualityMetric>>> {
+        let mut metrics = Vec::new();
+        for (i, m) in self.objectives.iter().enumerate() {
+            if self.objectives[..i].contains(m) {
+                return Err(crate::Error::InvalidSettings {
+                    reason: format!("objective '{m}' is given twice"),
+                });
+            }
+            metrics.push(m.metric().ok_or_else(|| crate::Error::UnknownName {
+                kind: "objective",
+                name: m.to_string(),
+                known: crate::quality::metric_names().join(", "),
+            })?);
+        }
+        if metrics.is_empty() {
+            return Err(crate::Error::InvalidSettings {
+                reason: "a grasp problem needs at least one objective".into(),
+            });
+        }
+        Ok(metrics)
+    }
+}
+
 impl Default for GraspSettings {
     fn default() -> Self {
         GraspSettings {
@@ -168,7 +204,7 @@ impl Default for GraspSettings {
                 approach: UnitVec3::new_normalize(Vec3::from(DEFAULT_APPROACH)),
             },
             contacts: ContactMode::Close,
-            objectives: vec!["stability".into(), "mngf".into()],
+            objectives: vec![Metric::Stability, Metric::Mngf],
             tasks: TaskSet::Gravity6,
             min_contacts: 3,
             tolerance: 1e-3,
@@ -251,23 +287,9 @@ pub struct Grasp {
 }
 
 impl GraspProblem {
-    /// A problem; unknown objective names are errors.
+    /// A problem; settings that [`GraspSettings::metrics`] refuses are an error.
     pub fn new(hand: Hand, object: Object, settings: GraspSettings) -> crate::Result<GraspProblem> {
-        let mut metrics = Vec::new();
-        for name in &settings.objectives {
-            metrics.push(
-                metric_by_name(name).ok_or_else(|| crate::Error::UnknownName {
-                    kind: "objective",
-                    name: name.clone(),
-                    known: crate::quality::metric_names().join(", "),
-                })?,
-            );
-        }
-        if metrics.is_empty() {
-            return Err(crate::Error::InvalidSettings {
-                reason: "a grasp problem needs at least one objective".into(),
-            });
-        }
+        let metrics = settings.metrics()?;
         let ctx = GraspContext::new(object.center_of_mass(), object.torque_scale())
             .with_mass(object.mass(), &settings.tasks);
         let name = format!("{}-{}", hand.name(), object.name());

@@ -1171,7 +1171,7 @@ mod tests {
                 five.dofs.clone(),
             )
             .unwrap_or_else(|e| panic!("{e}"));
-            let mut rng = crate::mopso::SwarmRng::seed_from_u64(3);
+            let mut rng = crate::math::SwarmRng::seed_from_u64(3);
             for hand in [&human, &five] {
                 assert_eq!(hand.dh_fingers, 0b11111);
                 let (mut a, mut b) = (hand.new_frames(), hand.new_frames());
@@ -1206,7 +1206,7 @@ mod tests {
     fn lanes_give_the_bits_of_one_finger_at_a_time() {
         let hand = human_hand();
         assert!(hand.has_lanes());
-        let mut rng = crate::mopso::SwarmRng::seed_from_u64(7);
+        let mut rng = crate::math::SwarmRng::seed_from_u64(7);
         let n = hand.dof_count();
         let (mut one, mut together, mut plain) =
             (hand.new_frames(), hand.new_frames(), hand.new_frames());

@@ -32,11 +32,10 @@ pub use algorithms::{
 };
 pub use archive::{crowding_distance, CrowdingArchive, EpsilonArchive, GridArchive};
 pub use driver::{Driver, HistoryEntry, Observer, RunResult, Termination};
-pub use named::{run_named, ALGORITHMS};
+pub use named::{run_named, Method, ALGORITHMS};
 pub use problem::{
     evaluate_batch, evaluate_batch_noted, evaluate_batch_regenerating, sample_around, Problem,
 };
-pub use solution::{dominance, pareto, Dominance, Solution};
+pub use solution::{dominance, pareto, pareto_ranks, Dominance, Solution};
 
-/// The engine's named, seedable and serialisable random generator (xoshiro256++).
-pub type SwarmRng = rand_xoshiro::Xoshiro256PlusPlus;
+pub use crate::math::SwarmRng;

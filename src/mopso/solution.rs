@@ -84,6 +84,46 @@ pub fn dominance(fa: &[Real], cva: Real, fb: &[Real], cvb: Real) -> Dominance {
     }
 }
 
+/// Pareto ranks by non-dominated sorting with constrained dominance (0 = the first front).
+pub fn pareto_ranks(objectives: &[Vec<Real>], violations: &[Real]) -> Vec<usize> {
+    let n = objectives.len();
+    let mut dominated_by = vec![0usize; n];
+    let mut dominates: Vec<Vec<usize>> = vec![Vec::new(); n];
+    for i in 0..n {
+        for j in i + 1..n {
+            match dominance(&objectives[i], violations[i], &objectives[j], violations[j]) {
+                Dominance::First => {
+                    dominates[i].push(j);
+                    dominated_by[j] += 1;
+                }
+                Dominance::Second => {
+                    dominates[j].push(i);
+                    dominated_by[i] += 1;
+                }
+                Dominance::Neither => {}
+            }
+        }
+    }
+    let mut rank = vec![0usize; n];
+    let mut current: Vec<usize> = (0..n).filter(|&i| dominated_by[i] == 0).collect();
+    let mut r = 0;
+    while !current.is_empty() {
+        let mut next = Vec::new();
+        for &i in &current {
+            rank[i] = r;
+            for &j in &dominates[i] {
+                dominated_by[j] -= 1;
+                if dominated_by[j] == 0 {
+                    next.push(j);
+                }
+            }
+        }
+        current = next;
+        r += 1;
+    }
+    rank
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -109,4 +149,21 @@ mod tests {
             }
         }
     }
+
+    #[test]
+    fn ranks_of_a_hand_made_set() {
+        // (1,3) (2,2) (3,1) front 0; (2,3) dominated by (1,3) and (2,2): rank 1;
+        // (3,3) dominated by (2,3): rank 2; infeasible last.
+        let f = vec![
+            vec![1.0, 3.0],
+            vec![2.0, 2.0],
+            vec![3.0, 1.0],
+            vec![2.0, 3.0],
+            vec![3.0, 3.0],
+            vec![0.0, 0.0],
+        ];
+        let cv = vec![0.0, 0.0, 0.0, 0.0, 0.0, 1.0];
+        assert_eq!(pareto_ranks(&f, &cv), vec![0, 0, 0, 1, 2, 3]);
+    }
+
 }

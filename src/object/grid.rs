@@ -149,7 +149,7 @@ mod tests {
     /// near and far, on a moved object) and are close to them near the surface.
     #[test]
     fn bounds_are_below_the_exact_distances_and_near_them() {
-        let mut rng = crate::mopso::SwarmRng::seed_from_u64(23);
+        let mut rng = crate::math::SwarmRng::seed_from_u64(23);
         for name in ["011_banana.stl", "013_apple.stl", "bread.stl"] {
             let o = mesh(name).with_pose(Iso3::from_parts(
                 nalgebra::Translation3::new(0.1, -0.2, 0.05),

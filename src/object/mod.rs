@@ -64,6 +64,9 @@ pub struct Object {
     friction: Real,
     torque_scale: Real,
     source: Option<PathBuf>,
+    /// The uniform scale it was made with: from the file's units for a mesh, from the
+    /// built-in size for a scaled primitive (1 otherwise). Stored with a run.
+    scale: Real,
     /// Parry's version of the shape (for link geometry queries), in the object frame.
     parry: SharedShape,
     parry_local: Iso3,
@@ -172,6 +175,7 @@ impl Object {
             friction: DEFAULT_FRICTION,
             torque_scale,
             source: None,
+            scale: 1.0,
             parry,
             parry_local,
         })
@@ -190,6 +194,7 @@ impl Object {
             .to_string();
         let mut o = Object::new(&name, Shape::Mesh(Arc::new(m)))?;
         o.source = Some(path.to_path_buf());
+        o.scale = scale;
         Ok(o)
     }
 
@@ -246,6 +251,7 @@ impl Object {
         };
         let mut o = Object::new(&self.name, shape)?.with_pose(self.pose);
         o.friction = self.friction;
+        o.scale = self.scale * s;
         Ok(o)
     }
 
@@ -301,6 +307,18 @@ impl Object {
     pub fn center_of_mass(&self) -> Vec3 {
         self.pose.translation.vector
     }
+    /// The uniform scale it was made with (1 for a built-in at its own size; for a mesh, the
+    /// file's units to metres).
+    ///
+    /// ```
+    /// use graspswarm::object::Object;
+    /// let big = Object::from_name_or_file("sphere", 2.0).unwrap();
+    /// assert_eq!((big.scale(), Object::builtin("cube").unwrap().scale()), (2.0, 1.0));
+    /// ```
+    pub fn scale(&self) -> Real {
+        self.scale
+    }
+
     /// Default torque scale: largest distance from the centre of mass to the surface (m).
     pub fn torque_scale(&self) -> Real {
         self.torque_scale
@@ -1223,7 +1241,7 @@ mod tests {
     fn unrotated_queries_are_those_of_the_identity_rotation() {
         use crate::math::rpy;
         use rand::{RngExt, SeedableRng};
-        let mut rng = crate::mopso::SwarmRng::seed_from_u64(23);
+        let mut rng = crate::math::SwarmRng::seed_from_u64(23);
         for name in ["cube", "barrel", "cylinder"] {
             let at = Iso3::translation(0.01, -0.02, 0.03);
             let o = Object::builtin(name).unwrap().with_pose(at);
@@ -1261,7 +1279,7 @@ mod tests {
     fn gap_exceeds_only_where_the_clearance_is_beyond() {
         use crate::math::rpy;
         use rand::{RngExt, SeedableRng};
-        let mut rng = crate::mopso::SwarmRng::seed_from_u64(17);
+        let mut rng = crate::math::SwarmRng::seed_from_u64(17);
         let mut rnd = move || rng.random::<f64>();
         for name in ["sphere", "cube", "barrel", "cylinder"] {
             let o = Object::builtin(name).unwrap();

@@ -255,7 +255,7 @@ mod tests {
         // Random contact sets, one-sided ones included: whenever the test rejects a wrench,
         // the SOCP says infeasible; and the metric is unchanged by the shortcut.
         use rand::{RngExt, SeedableRng};
-        let mut rng = crate::mopso::SwarmRng::seed_from_u64(11);
+        let mut rng = crate::math::SwarmRng::seed_from_u64(11);
         let mut rejected = 0;
         for trial in 0..300 {
             let k = 2 + trial % 4;

@@ -2528,7 +2528,7 @@ mod search_tests {
     /// normals, mixed friction, a fifth soft) that the searches were compared on.
     fn corpus_grasp(seed: u64, index: usize) -> Vec<Contact> {
         use rand::{RngExt, SeedableRng};
-        let mut rng = crate::mopso::SwarmRng::seed_from_u64(seed);
+        let mut rng = crate::math::SwarmRng::seed_from_u64(seed);
         let mut cs = Vec::new();
         for g in 0..=index {
             let k = 3 + g % 4;
