@@ -639,8 +639,7 @@ fn begin_bare_run(db: &mut Database, object: &str, particles: usize) -> i64 {
     use graspswarm::db::{HandRecord, ObjectRecord, RunRecord};
     let hand = HandRecord::from_hand(&graspswarm::hand::human::human_hand(), None);
     let object =
-        ObjectRecord::from_object(&graspswarm::object::Object::builtin(object).unwrap())
-            .unwrap();
+        ObjectRecord::from_object(&graspswarm::object::Object::builtin(object).unwrap()).unwrap();
     let run = RunRecord {
         version: "test".into(),
         command: "test".into(),

@@ -29,8 +29,8 @@ pub enum DbCommand {
     Show {
         /// Database file.
         file: PathBuf,
-        /// Grasp id.
-        grasp: i64,
+        /// Grasp id (default: the best grasp of the latest done run).
+        grasp: Option<i64>,
     },
     /// Export grasps: CSV (one row per grasp) or JSON (full records).
     Export {
@@ -167,7 +167,23 @@ pub fn run(cmd: DbCommand) -> Result<()> {
         }
         DbCommand::Show { file, grasp } => {
             let db = Database::open_read_only(&file)?;
-            let g = db.grasp(grasp)?;
+            let g = match grasp {
+                Some(id) => db.grasp(id)?,
+                None => {
+                    let Some(run) = db.latest_run()? else {
+                        bail!("{}: no done run to show a grasp of", file.display());
+                    };
+                    let Some(g) = db.best_grasp_of_run(run.id)? else {
+                        bail!(
+                            "{}: the latest run ({}) stored no grasp of its own; give a grasp id",
+                            file.display(),
+                            run.id
+                        );
+                    };
+                    g
+                }
+            };
+            let grasp = g.id.unwrap_or_default();
             let run = db.run(g.run.unwrap_or_default())?;
             let hand = db.hand_of_run(run.id)?;
             let mut out = String::new();

@@ -34,7 +34,7 @@ pub enum PlotCommand {
         /// Database file.
         #[arg(long, required_unless_present = "csv")]
         db: Option<PathBuf>,
-        /// Run id.
+        /// Run id (default: the latest done run).
         #[arg(long)]
         run: Option<i64>,
         /// Every done run on this object, coloured by run.
@@ -146,9 +146,17 @@ fn run_series(db: &Database, run: &RunSummary) -> Result<FrontSeries> {
         .collect();
     let ranks = graspswarm::mopso::pareto_ranks(&last.front, &cv);
     let signs = natural_signs(&run.objectives);
+    // The planner's value for an objective without one is no point to draw.
+    let points: Vec<Vec<Option<f64>>> = (last.front.iter())
+        .map(|f| {
+            let value =
+                |v: &f64| (v.to_bits() != graspswarm::grasp::UNDEFINED.to_bits()).then_some(*v);
+            f.iter().map(value).collect()
+        })
+        .collect();
     Ok(FrontSeries::from_archive(
         format!("run {}: {} seed {}", run.id, run.algorithm, run.seed),
-        &last.front,
+        &points,
         &ranks,
         &cv,
         &signs,
@@ -291,7 +299,10 @@ pub fn run(cmd: PlotCommand) -> Result<()> {
                         .filter(|r| &r.object == o && r.status == "done")
                         .filter(|r| algorithm.as_ref().is_none_or(|a| &r.algorithm == a))
                         .collect(),
-                    (None, None) => bail!("give --run ID or --object NAME"),
+                    (None, None) => match db.latest_run()? {
+                        Some(r) => vec![r],
+                        None => bail!("{}: no done run to draw", db_path.display()),
+                    },
                 };
                 if runs.is_empty() {
                     bail!("no done run on object '{}'", object.unwrap_or_default());

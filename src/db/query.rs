@@ -295,6 +295,34 @@ pub struct GraspQuery {
     pub limit: Option<usize>,
 }
 
+impl GraspQuery {
+    /// The grasps of one object (by name).
+    ///
+    /// ```
+    /// use graspswarm::db::GraspQuery;
+    /// let q = GraspQuery::of_object("sphere").pareto_only();
+    /// assert_eq!((q.object.as_deref(), q.pareto, q.run), (Some("sphere"), true, None));
+    /// ```
+    pub fn of_object(name: &str) -> GraspQuery {
+        GraspQuery {
+            object: Some(name.to_string()),
+            ..Default::default()
+        }
+    }
+    /// The grasps one run stored.
+    pub fn of_run(run: i64) -> GraspQuery {
+        GraspQuery {
+            run: Some(run),
+            ..Default::default()
+        }
+    }
+    /// Only feasible grasps of Pareto rank 0 within their run.
+    pub fn pareto_only(mut self) -> GraspQuery {
+        self.pareto = true;
+        self
+    }
+}
+
 /// What `db stats` reports.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Stats {
@@ -402,6 +430,28 @@ impl Database {
             .optional()
             .map_err(|e| self.err(e))?
             .ok_or_else(|| self.err(format!("no run {id}")))
+    }
+
+    /// The latest run whose status is `done` (the highest id), if any: what a command shows
+    /// when no run is chosen.
+    pub fn latest_run(&self) -> Result<Option<RunSummary>> {
+        let sql = format!(
+            "SELECT {RUN_COLUMNS} FROM runs r JOIN hands h ON h.id = r.hand_id
+             JOIN objects o ON o.id = r.object_id WHERE r.status = 'done'
+             ORDER BY r.id DESC LIMIT 1"
+        );
+        (self.conn.query_row(&sql, [], run_row).optional()).map_err(|e| self.err(e))
+    }
+
+    /// The best grasp a run stored: the least violation, then the least first objective
+    /// (its archive's order); `None` when it stored none (every grasp it found was already in
+    /// the file).
+    pub fn best_grasp_of_run(&self, run: i64) -> Result<Option<GraspRecord>> {
+        let best = (self.grasp_records(&GraspQuery::of_run(run))?.into_iter()).min_by(|a, b| {
+            let first = |g: &GraspRecord| g.objectives.first().copied().unwrap_or(f64::INFINITY);
+            (a.violation.total_cmp(&b.violation)).then_with(|| first(a).total_cmp(&first(b)))
+        });
+        Ok(best)
     }
 
     /// A run's history, in iteration order.

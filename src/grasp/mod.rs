@@ -52,7 +52,7 @@ use crate::mopso::{Problem, SwarmRng};
 use crate::object::Object;
 use crate::quality::hull_distance::task_cone_distance;
 use crate::quality::{
-    Direction, Metric, GraspContext, MetricValue, QualityMetric, Status, TaskSet,
+    Direction, GraspContext, Metric, MetricValue, QualityMetric, Status, TaskSet,
 };
 use nalgebra as na;
 use rand::RngExt;

@@ -570,7 +570,7 @@ impl Hand {
     /// ```
     /// use graspswarm::hand::Hand;
     /// // 15 driven variables (each PIP follows its DIP); the wrist adds 6 for the paper's 21.
-/// assert_eq!(Hand::from_name_or_file("human").unwrap().dof_count(), 15);
+    /// assert_eq!(Hand::from_name_or_file("human").unwrap().dof_count(), 15);
     /// let e = Hand::from_name_or_file("robotiq").unwrap_err().to_string();
     /// assert!(e.contains("unknown hand 'robotiq'"), "{e}");
     /// ```

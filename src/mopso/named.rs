@@ -173,6 +173,9 @@ mod tests {
         }
         let json = serde_json::to_string(&Method::default()).unwrap();
         assert!(json.starts_with(r#"{"algorithm":"smpso""#), "{json}");
-        assert_eq!(serde_json::from_str::<Method>(&json).unwrap(), Method::default());
+        assert_eq!(
+            serde_json::from_str::<Method>(&json).unwrap(),
+            Method::default()
+        );
     }
 }

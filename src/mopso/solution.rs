@@ -165,5 +165,4 @@ mod tests {
         let cv = vec![0.0, 0.0, 0.0, 0.0, 0.0, 1.0];
         assert_eq!(pareto_ranks(&f, &cv), vec![0, 0, 0, 1, 2, 3]);
     }
-
 }

@@ -34,8 +34,8 @@ mod records;
 
 pub use records::{archive_records, brief_record, full_record, history_row, why_infeasible};
 
-use crate::db::{Database, GraspRecord, HandRecord, HistoryRow, ObjectRecord, RunRecord};
 use crate::db::StoreSummary;
+use crate::db::{Database, GraspRecord, HandRecord, HistoryRow, ObjectRecord, RunRecord};
 use crate::error::{Error, Result};
 use crate::grasp::{ContactMode, GraspProblem, GraspSettings, WristMode};
 use crate::hand::Hand;
@@ -271,7 +271,12 @@ impl<'o> Planner<'o> {
             algorithm: self.method.name().into(),
             particles: self.method.swarm_size(),
             iterations: self.iterations,
-            objectives: self.settings.objectives.iter().map(|m| m.to_string()).collect(),
+            objectives: self
+                .settings
+                .objectives
+                .iter()
+                .map(|m| m.to_string())
+                .collect(),
             reference: reference.clone(),
         }
     }
@@ -281,7 +286,11 @@ impl<'o> Planner<'o> {
         let hand_record = HandRecord::from_hand(&self.hand, self.hand_source.as_deref());
         let object_record = ObjectRecord::from_object(&self.object)?;
         let objectives = self.settings.objectives.clone();
-        let problem = GraspProblem::new(self.hand.clone(), self.object.clone(), self.settings.clone())?;
+        let problem = GraspProblem::new(
+            self.hand.clone(),
+            self.object.clone(),
+            self.settings.clone(),
+        )?;
         let reference = match self.reference.clone() {
             Some(r) => Some(r),
             None => (objectives.iter())
@@ -290,7 +299,8 @@ impl<'o> Planner<'o> {
         };
         let run = match db {
             Some(db) => {
-                let id = db.begin_run(&self.run_record(&reference), &hand_record, &object_record)?;
+                let id =
+                    db.begin_run(&self.run_record(&reference), &hand_record, &object_record)?;
                 Some((db, id))
             }
             None => None,
@@ -315,7 +325,8 @@ impl<'o> Planner<'o> {
                 .map(|o| &mut **o as &mut dyn Observer)
                 .collect();
             observers.push(&mut keeper);
-            self.method.run(&driver, &problem, self.seed, &mut observers)
+            self.method
+                .run(&driver, &problem, self.seed, &mut observers)
         };
         let seconds = t.elapsed().as_secs_f64();
         let history = std::mem::take(&mut keeper.rows);

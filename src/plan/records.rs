@@ -12,7 +12,12 @@ use crate::quality::{Metric, MetricValue};
 /// snapshots).
 pub fn brief_record(problem: &GraspProblem, g: &Grasp, pareto_rank: usize) -> GraspRecord {
     let objectives = &problem.settings().objectives;
-    record(problem, g, pareto_rank, objectives.iter().copied().zip(&g.metrics))
+    record(
+        problem,
+        g,
+        pareto_rank,
+        objectives.iter().copied().zip(&g.metrics),
+    )
 }
 
 /// The full record: every metric this build evaluates ([`Metric::available`]), computed on
@@ -93,7 +98,12 @@ pub fn history_row(
         Vec::new()
     } else {
         (0..m)
-            .map(|k| feasible.iter().map(|s| s.f[k]).fold(f64::INFINITY, f64::min))
+            .map(|k| {
+                feasible
+                    .iter()
+                    .map(|s| s.f[k])
+                    .fold(f64::INFINITY, f64::min)
+            })
             .collect()
     };
     let hypervolume = reference.map(|r| {
@@ -104,7 +114,10 @@ pub fn history_row(
         hypervolume(&pts, r)
     });
     let mut order: Vec<&Solution> = front.iter().collect();
-    order.sort_by(|a, b| a.cv.total_cmp(&b.cv).then_with(|| a.f[0].total_cmp(&b.f[0])));
+    order.sort_by(|a, b| {
+        a.cv.total_cmp(&b.cv)
+            .then_with(|| a.f[0].total_cmp(&b.f[0]))
+    });
     let snapshot = (order.first()).map(|s| brief_record(problem, &problem.grasp(&s.x, ws), 0));
     HistoryRow {
         iteration: p.iteration,
@@ -131,7 +144,13 @@ pub(super) struct HistoryKeeper<'a> {
 
 impl Observer for HistoryKeeper<'_> {
     fn observe(&mut self, p: &Progress, front: &[Solution]) {
-        let row = history_row(self.problem, &mut self.ws, self.reference.as_deref(), p, front);
+        let row = history_row(
+            self.problem,
+            &mut self.ws,
+            self.reference.as_deref(),
+            p,
+            front,
+        );
         if let (Some((db, run)), None) = (self.db.as_mut(), &self.error) {
             if let Err(e) = db.add_history(*run, &row) {
                 self.error = Some(e);
@@ -148,7 +167,9 @@ pub fn why_infeasible(g: &GraspRecord, objectives: &[Metric], min_contacts: usiz
     let n = g.quality_input.contacts.len();
     let mut why = Vec::new();
     if n < min_contacts {
-        why.push(format!("{n} fingertip contacts, at least {min_contacts} needed"));
+        why.push(format!(
+            "{n} fingertip contacts, at least {min_contacts} needed"
+        ));
     }
     for o in objectives {
         let undefined = (g.metrics.iter()).find(|m| m.metric == o.name() && m.value.is_none());

@@ -3,6 +3,7 @@
 //! three or more objectives a matrix of pairwise projections.
 
 use super::{axis_label, color, e, range, DrawResult, Figure};
+use crate::db::GraspRecord;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -21,33 +22,75 @@ pub struct FrontSeries {
 impl FrontSeries {
     /// Split an archive of minimised objective vectors into its non-dominated feasible points
     /// (rank 0, violation 0) and the rest, each objective multiplied by its sign in `signs`
-    /// (-1 shows a negated higher-is-better metric with its own sign). Infeasible members
-    /// without a value for some objective (the planner's [`crate::grasp::UNDEFINED`]) are left
-    /// out: there is nothing to draw for them.
+    /// (-1 shows a negated higher-is-better metric with its own sign). A member with an
+    /// objective without a value (`None`) is left out: there is nothing to draw for it.
     ///
     /// ```
     /// use graspswarm::plot::FrontSeries;
-    /// let pts = vec![vec![0.1, -2.0], vec![0.3, -1.0], vec![0.4, -3.0], vec![0.2, 1e3]];
+    /// let pts = vec![
+    ///     vec![Some(0.1), Some(-2.0)],
+    ///     vec![Some(0.3), Some(-1.0)],
+    ///     vec![Some(0.4), Some(-3.0)],
+    ///     vec![Some(0.2), None],
+    /// ];
     /// let s = FrontSeries::from_archive("run".into(), &pts, &[0, 0, 1, 0], &[0.0, 0.0, 0.0, 1e-4], &[1.0, -1.0]);
     /// assert_eq!(s.front, vec![vec![0.1, 2.0], vec![0.3, 1.0]]);
     /// assert_eq!(s.dominated, vec![vec![0.4, 3.0]]);
     /// ```
     pub fn from_archive(
         name: String,
-        points: &[Vec<f64>],
+        points: &[Vec<Option<f64>>],
         ranks: &[usize],
         cv: &[f64],
         signs: &[f64],
     ) -> Self {
         let (mut front, mut dominated) = (Vec::new(), Vec::new());
         for ((f, r), c) in points.iter().zip(ranks).zip(cv) {
-            let natural = f.iter().zip(signs).map(|(v, s)| v * s).collect();
-            if *r == 0 && *c <= 0.0 {
-                front.push(natural);
-            } else if *c > 0.0 && f.contains(&crate::grasp::UNDEFINED) {
-                // No value to draw.
-            } else {
-                dominated.push(natural);
+            let natural: Option<Vec<f64>> =
+                f.iter().zip(signs).map(|(v, s)| v.map(|v| v * s)).collect();
+            match natural {
+                Some(p) if *r == 0 && *c <= 0.0 => front.push(p),
+                Some(p) => dominated.push(p),
+                None => {}
+            }
+        }
+        FrontSeries {
+            name,
+            front,
+            dominated,
+        }
+    }
+
+    /// The points of stored grasp records (one run's archive, as [`crate::db`] or
+    /// [`crate::plan`] gives them): the `objectives`' metric values with their own signs,
+    /// feasible Pareto-rank-0 grasps on the front, the others faint, grasps without a value
+    /// of some objective left out.
+    ///
+    /// ```
+    /// use graspswarm::db::{GraspRecord, MetricRecord};
+    /// use graspswarm::plot::FrontSeries;
+    /// let g = |rank, feasible, s: f64, m: Option<f64>| GraspRecord {
+    ///     pareto_rank: rank, feasible,
+    ///     metrics: vec![
+    ///         MetricRecord { metric: "stability".into(), value: Some(s), status: "ok".into() },
+    ///         MetricRecord { metric: "mngf".into(), value: m, status: "ok".into() },
+    ///     ],
+    ///     ..serde_json::from_str(r#"{"dofs": [], "wrist": {"xyz": [0,0,0], "quat_wxyz": [1,0,0,0]},
+    ///         "quality_input": {"contacts": []}, "fingers": [], "feasible": true, "violation": 0,
+    ///         "objectives": [], "pareto_rank": 0, "metrics": []}"#).unwrap()
+    /// };
+    /// let records = [g(0, true, 0.1, Some(2.0)), g(1, true, 0.3, Some(3.0)), g(0, false, 0.2, None)];
+    /// let s = FrontSeries::from_records("seed 1".into(), &records, &["stability", "mngf"]);
+    /// assert_eq!((s.front, s.dominated), (vec![vec![0.1, 2.0]], vec![vec![0.3, 3.0]]));
+    /// ```
+    pub fn from_records(name: String, records: &[GraspRecord], objectives: &[&str]) -> Self {
+        let (mut front, mut dominated) = (Vec::new(), Vec::new());
+        for g in records {
+            let values: Option<Vec<f64>> = objectives.iter().map(|o| g.metric(o)).collect();
+            match values {
+                Some(p) if g.feasible && g.pareto_rank == 0 => front.push(p),
+                Some(p) => dominated.push(p),
+                None => {}
             }
         }
         FrontSeries {
@@ -72,6 +115,17 @@ pub struct FrontFigure {
 }
 
 impl FrontFigure {
+    /// One series of grasp records ([`FrontSeries::from_records`]) on axes named by
+    /// `objectives`.
+    pub fn from_records(title: &str, records: &[GraspRecord], objectives: &[&str]) -> Self {
+        FrontFigure {
+            title: title.into(),
+            labels: objectives.iter().map(|o| o.to_string()).collect(),
+            series: vec![FrontSeries::from_records(title.into(), records, objectives)],
+            reference: None,
+        }
+    }
+
     fn objectives(&self) -> usize {
         self.labels.len().max(
             self.series
