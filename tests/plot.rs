@@ -236,3 +236,50 @@ fn bad_plot_requests_fail_cleanly() {
     }
     std::fs::remove_dir_all(&d).unwrap();
 }
+
+/// Without a run, `plot front` draws the latest done run (the same picture as `--run` of it)
+/// and `db show` the best grasp of that run: no grasp it stored has a smaller violation, or
+/// the same violation and a smaller first objective.
+#[test]
+fn the_latest_run_is_the_default() {
+    let (d, db) = fixture("latest");
+    let s = db.to_str().unwrap();
+    let sphere = [
+        "--particles",
+        "40",
+        "--iterations",
+        "10",
+        "--seed",
+        "5",
+        "--quiet",
+    ];
+    run(&[&["plan", "--db", s][..], &sphere].concat());
+    let (by_id, latest) = (d.join("run5.png"), d.join("latest.png"));
+    let by_id_args = ["plot", "front", "--db", s, "--run", "5", "-o"];
+    run(&[&by_id_args[..], &[by_id.to_str().unwrap()]].concat());
+    run(&["plot", "front", "--db", s, "-o", latest.to_str().unwrap()]);
+    let png = |p: &Path| std::fs::read(p).unwrap();
+    assert_eq!(png(&by_id), png(&latest));
+    let shown = run(&["db", "show", s]);
+    let head = shown.lines().next().unwrap();
+    assert!(head.contains(", run 5 ("), "{head}");
+    let id: i64 = head["grasp ".len()..head.find(':').unwrap()]
+        .parse()
+        .unwrap();
+    let json = run(&["db", "export", s, "--format", "json", "--run", "5"]);
+    let grasps: Vec<serde_json::Value> = serde_json::from_str(&json).unwrap();
+    let key = |g: &serde_json::Value| {
+        let v = g["violation"].as_f64().unwrap();
+        (v, g["objectives"][0].as_f64().unwrap())
+    };
+    let shown_key = key(grasps.iter().find(|g| g["id"] == id).unwrap());
+    assert!(grasps.len() > 1);
+    for g in &grasps {
+        assert!(
+            key(g) >= shown_key,
+            "{:?} better than {shown_key:?}",
+            key(g)
+        );
+    }
+    std::fs::remove_dir_all(&d).unwrap();
+}

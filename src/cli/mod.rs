@@ -53,7 +53,21 @@ enum Command {
 
 /// Parse the command line and run it.
 pub fn run() -> anyhow::Result<()> {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            use clap::error::ErrorKind;
+            if matches!(
+                e.kind(),
+                ErrorKind::DisplayHelp
+                    | ErrorKind::DisplayVersion
+                    | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
+            ) {
+                e.exit();
+            }
+            anyhow::bail!("{}", usage_error_line(&e.render().to_string()));
+        }
+    };
     match cli.command {
         Command::Hand(c) => hand::run(c),
         Command::Object(c) => object::run(c),
@@ -63,6 +77,16 @@ pub fn run() -> anyhow::Result<()> {
         Command::Db(c) => db::run(c),
         Command::Plot(c) => plot::run(c),
     }
+}
+
+/// A clap usage error on one line: its message and the values it suggests, without the usage
+/// block and the pointer to `--help` (the one line that `main` prints after `error: `).
+fn usage_error_line(rendered: &str) -> String {
+    let lines = rendered.lines().map(str::trim).filter(|l| {
+        !l.is_empty() && !l.starts_with("Usage:") && !l.starts_with("For more information")
+    });
+    let text = lines.collect::<Vec<_>>().join(" ");
+    text.strip_prefix("error: ").unwrap_or(&text).to_string()
 }
 
 /// Write a command's output to stdout; a closed pipe (`| head`) is not an error.
@@ -105,4 +129,16 @@ pub(crate) fn parse_list(s: &str, what: &str) -> anyhow::Result<Vec<f64>> {
             Ok(v)
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn a_usage_error_is_one_line() {
+        let rendered = "error: invalid value 'nsga2' for '--algorithm <ALGORITHM>'\n  [possible values: pso, smpso]\n\nFor more information, try '--help'.\n";
+        assert_eq!(
+            super::usage_error_line(rendered),
+            "invalid value 'nsga2' for '--algorithm <ALGORITHM>' [possible values: pso, smpso]"
+        );
+    }
 }
