@@ -281,6 +281,24 @@ pub fn atan2(y: Real, x: Real) -> Real {
     }
 }
 
+/// Distance from `p` to segment `ab`, and the parameter of the closest point.
+pub fn segment_point_distance(a: &Vec3, b: &Vec3, p: &Vec3) -> (Real, Real) {
+    let ab = b - a;
+    let t = segment_param(a, &ab, p);
+    ((a + ab * t - p).norm(), t)
+}
+
+/// The parameter in `[0, 1]` of the point of segment `a`, `a + ab` closest to `p`.
+#[inline]
+pub fn segment_param(a: &Vec3, ab: &Vec3, p: &Vec3) -> Real {
+    let l2 = ab.norm_squared();
+    if l2 > 0.0 {
+        ((p - a).dot(ab) / l2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

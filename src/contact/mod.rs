@@ -33,9 +33,11 @@
 //! assert!((report.contacts[0].normal - Vec3::z()).norm() < 1e-9);
 //! ```
 
+mod clearance;
 mod close;
 mod detect;
 
+pub use clearance::Clearance;
 pub use close::{CloseOutcome, Closer, ClosingOptions};
 pub use detect::{
     detect_contacts, detect_contacts_into, detect_fingers_into, detect_fingertips_into,

@@ -1306,7 +1306,7 @@ mod tests {
                         };
                         let link = &one.links[f.first_joint + k];
                         let (wa, wb) = (link * na::Point3::from(*a), link * na::Point3::from(*b));
-                        let (d, _) = crate::object::segment_point_distance(
+                        let (d, _) = crate::math::segment_point_distance(
                             &wa.coords,
                             &wb.coords,
                             &probe.center,
