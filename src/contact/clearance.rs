@@ -33,7 +33,8 @@ use crate::math::{Iso3, Point3, Real, Vec3};
 use crate::object::{Object, Shape};
 use nalgebra as na;
 
-/// The margin (m) of the cheap bounds over the rounding of either frame.
+/// The margin (m) of the bounding-sphere tests ([`Object::gap_exceeds`], [`Object::probe`]),
+/// far above the rounding of either frame.
 const MARGIN: Real = 1e-12;
 
 /// The clearance between a piece of link geometry and the object.

@@ -41,9 +41,6 @@ use std::sync::Arc;
 pub const DEFAULT_DENSITY: Real = 500.0;
 /// Default Coulomb friction coefficient.
 pub const DEFAULT_FRICTION: Real = 0.5;
-/// The margin (m) of the bounding-sphere tests ([`Object::gap_exceeds`], [`Object::probe`]),
-/// far above the rounding of either frame.
-
 /// Names of the built-in objects.
 pub const BUILTIN_OBJECTS: [&str; 4] = ["sphere", "cube", "barrel", "cylinder"];
 
