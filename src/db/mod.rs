@@ -33,6 +33,8 @@
 
 mod bulk;
 pub mod filter;
+mod kinds;
+mod process;
 pub mod query;
 pub mod record;
 pub mod schema;
@@ -272,7 +274,7 @@ impl Database {
             schema::SCHEMA_VERSION
         ))
         .map_err(|e| db_err(&path, e))?;
-        store::ensure_kinds(&tx, &crate::quality::metric_names(), &mut HashMap::new())
+        kinds::ensure_kinds(&tx, &crate::quality::metric_names(), &mut HashMap::new())
             .map_err(|e| db_err(&path, e))?;
         tx.commit().map_err(|e| db_err(&path, e))
     }
@@ -305,7 +307,7 @@ impl Database {
     /// Runs left `running` by a process of this host that no longer exists become
     /// `interrupted`.
     fn mark_stale_runs(&mut self) -> Result<()> {
-        let Some(host) = store::host() else {
+        let Some(host) = process::host() else {
             return Ok(());
         };
         let mut st = self
@@ -320,7 +322,7 @@ impl Database {
         drop(st);
         for (id, pid) in rows {
             if let Some(pid) = pid {
-                if !store::process_alive(pid) {
+                if !process::process_alive(pid) {
                     self.conn
                         .execute(
                             "UPDATE runs SET status = 'interrupted', error = 'process ended before the run finished' WHERE id = ?1 AND status = 'running'",

@@ -1,10 +1,12 @@
 //! Writing: hands, objects, runs, history, grasps and their metrics.
 
 use super::bulk::{self, MetricRow, MetricRows};
+use super::kinds::ensure_kinds;
+use super::process::host;
 use super::record::{GraspRecord, HandRecord, HistoryRow, ObjectRecord, RunRecord};
-use super::{schema, Database};
+use super::Database;
 use crate::error::Result;
-use rusqlite::{params, OptionalExtension, Transaction};
+use rusqlite::{params, Transaction};
 use std::collections::HashMap;
 
 /// What storing a run's grasps did.
@@ -14,76 +16,6 @@ pub struct StoreSummary {
     pub grasps: usize,
     /// Grasps stored (the others were near-duplicates of stored ones).
     pub new: usize,
-}
-
-/// This host's name, where the system tells it.
-pub(crate) fn host() -> Option<String> {
-    std::fs::read_to_string("/proc/sys/kernel/hostname")
-        .ok()
-        .map(|s| s.trim().to_string())
-        .filter(|s| !s.is_empty())
-}
-
-/// Whether a process of this host exists (Linux `/proc`; elsewhere assumed alive).
-pub(crate) fn process_alive(pid: i64) -> bool {
-    if !std::path::Path::new("/proc/self").exists() {
-        return true;
-    }
-    std::path::Path::new(&format!("/proc/{pid}")).exists()
-}
-
-/// Metric names must be plain identifiers: they become view columns.
-fn valid_metric_name(n: &str) -> bool {
-    !n.is_empty()
-        && n.chars()
-            .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '-' || c == '_')
-}
-
-/// Insert missing metric kinds (rebuilding `grasp_view` when one is added).
-pub(crate) fn ensure_kinds<S: AsRef<str>>(
-    tx: &Transaction<'_>,
-    names: &[S],
-    cache: &mut HashMap<String, i64>,
-) -> rusqlite::Result<bool> {
-    let mut added = false;
-    for n in names {
-        let n = n.as_ref();
-        if cache.contains_key(n) {
-            continue;
-        }
-        if !valid_metric_name(n) {
-            return Err(rusqlite::Error::InvalidParameterName(format!(
-                "metric name '{n}' (expected lower-case letters, digits, '-' and '_')"
-            )));
-        }
-        let id: Option<i64> = tx
-            .query_row("SELECT id FROM metric_kinds WHERE name = ?1", [n], |r| {
-                r.get(0)
-            })
-            .optional()?;
-        let id = match id {
-            Some(id) => id,
-            None => {
-                tx.execute("INSERT INTO metric_kinds(name) VALUES (?1)", [n])?;
-                added = true;
-                tx.last_insert_rowid()
-            }
-        };
-        cache.insert(n.to_string(), id);
-    }
-    let view_exists: i64 = tx.query_row(
-        "SELECT count(*) FROM sqlite_master WHERE type = 'view' AND name = 'grasp_view'",
-        [],
-        |r| r.get(0),
-    )?;
-    if added || view_exists == 0 {
-        let mut st = tx.prepare("SELECT id, name FROM metric_kinds ORDER BY id")?;
-        let kinds: Vec<(i64, String)> = st
-            .query_map([], |r| Ok((r.get(0)?, r.get(1)?)))?
-            .collect::<rusqlite::Result<_>>()?;
-        tx.execute_batch(&schema::grasp_view_sql(&kinds))?;
-    }
-    Ok(added)
 }
 
 fn json<T: serde::Serialize>(v: &T) -> String {

@@ -564,31 +564,6 @@ impl Hand {
         Hand::from_toml_str(&text, path)
     }
 
-    /// A built-in hand by name (`human`, the paper's hand at [`super::human::HAND_LENGTH`]) or
-    /// a hand file (`.toml`).
-    ///
-    /// ```
-    /// use graspswarm::hand::Hand;
-    /// // 15 driven variables (each PIP follows its DIP); the wrist adds 6 for the paper's 21.
-    /// assert_eq!(Hand::from_name_or_file("human").unwrap().dof_count(), 15);
-    /// let e = Hand::from_name_or_file("robotiq").unwrap_err().to_string();
-    /// assert!(e.contains("unknown hand 'robotiq'"), "{e}");
-    /// ```
-    pub fn from_name_or_file(spec: &str) -> Result<Hand> {
-        if spec == "human" {
-            return Ok(super::human::human_hand());
-        }
-        let path = Path::new(spec);
-        if !spec.ends_with(".toml") && !path.exists() {
-            return Err(Error::UnknownName {
-                kind: "hand",
-                name: spec.to_string(),
-                known: "human, or a .toml hand file".into(),
-            });
-        }
-        Hand::load(path)
-    }
-
     /// The hand as TOML text.
     pub fn to_toml(&self) -> String {
         // Serialising plain data with finite floats cannot fail.

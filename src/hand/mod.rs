@@ -18,11 +18,13 @@
 //! assert_eq!(hand.fingers().len(), 5);
 //! ```
 
+mod builtin;
 mod file;
 pub mod human;
 mod kinematics;
 mod lanes;
 
+pub use builtin::BUILTIN_HANDS;
 pub use file::{
     DhParams, DriveDesc, FingerDesc, FingertipDesc, GeometryDesc, HandDescription, JointDesc,
     OriginDesc, PalmDesc,

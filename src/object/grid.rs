@@ -20,7 +20,6 @@
 //! assert!(bound <= exact && bound > exact - 0.01);
 //! ```
 
-use super::mesh::Mesh;
 use crate::math::{Real, Vec3};
 use rayon::prelude::*;
 
@@ -44,11 +43,14 @@ pub struct DistanceGrid {
 }
 
 impl DistanceGrid {
-    /// The grid of `mesh`: spacing 1/32 of its bounding box's longest side, 2 cm of padding;
-    /// the nodes' exact distances computed in parallel outside rayon tasks (the same values
-    /// either way).
-    pub fn new(mesh: &Mesh) -> DistanceGrid {
-        let (lo, hi) = mesh.aabb();
+    /// The grid of a surface inside the box `lo`..`hi` whose exact signed distance is
+    /// `signed_distance` (a mesh's, [`super::mesh::Mesh::grid`]): spacing 1/32 of the box's
+    /// longest side, 2 cm of padding; the nodes' distances computed in parallel outside rayon
+    /// tasks (the same values either way).
+    pub fn new(
+        (lo, hi): (Vec3, Vec3),
+        signed_distance: impl Fn(&Vec3) -> Real + Sync,
+    ) -> DistanceGrid {
         let e = hi - lo;
         let spacing = (e.max() / NODES_LONGEST).max(1e-4);
         let origin = lo - Vec3::repeat(PADDING);
@@ -59,7 +61,7 @@ impl DistanceGrid {
         let node = |i: usize| {
             let (x, y, z) = (i % nx, (i / nx) % ny, i / (nx * ny));
             let q = origin + Vec3::new(x as Real, y as Real, z as Real) * spacing;
-            mesh.query(&q).0
+            signed_distance(&q)
         };
         let count = dims[0] * dims[1] * dims[2];
         // In parallel, except inside a rayon task: the grid is made on first use, so a worker

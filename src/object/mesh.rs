@@ -13,6 +13,7 @@
 //! Volume and centre of mass come from the divergence theorem (signed tetrahedra from the
 //! origin).
 
+use super::grid::DistanceGrid;
 use super::mesh_io::RawMesh;
 use crate::error::{Error, Result};
 use crate::math::{from_glam, to_glam, Vec3};
@@ -49,7 +50,7 @@ pub struct Mesh {
     /// Translation that was added to the file's (scaled) coordinates.
     offset: Vec3,
     /// Distance bounds, made on first use.
-    grid: std::sync::OnceLock<super::grid::DistanceGrid>,
+    grid: std::sync::OnceLock<DistanceGrid>,
 }
 
 impl std::fmt::Debug for Mesh {
@@ -204,9 +205,9 @@ impl Mesh {
     }
 
     /// Lower bounds of the signed distance (see [`super::grid`]), made on first use.
-    pub fn grid(&self) -> &super::grid::DistanceGrid {
+    pub fn grid(&self) -> &DistanceGrid {
         self.grid
-            .get_or_init(|| super::grid::DistanceGrid::new(self))
+            .get_or_init(|| DistanceGrid::new(self.aabb(), |q| self.query(q).0))
     }
 
     /// The parry mesh.

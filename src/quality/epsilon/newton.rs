@@ -21,7 +21,7 @@
 // Fixed-size dense linear algebra reads best with indices.
 #![allow(clippy::needless_range_loop)]
 
-use super::{dot, Norm, V6};
+use super::support::{dot, piece_value, support, Norm, V6};
 use crate::math::Real;
 use crate::quality::ContactWrenches;
 
@@ -378,7 +378,7 @@ pub(crate) fn newton(ws: &[ContactWrenches], st: &[Structure], u0: &V6, norm: No
     u.iter_mut().for_each(|x| *x /= len);
     // A genuine stationary point of the true (kinked) problem?
     let tol = 1e-7;
-    let h = super::support(ws, &u, norm);
+    let h = support(ws, &u, norm);
     for &wj in &lam {
         if wj < -tol || (!l1 && wj > 1.0 + tol) {
             return None;
@@ -411,7 +411,7 @@ pub(crate) fn newton(ws: &[ContactWrenches], st: &[Structure], u0: &V6, norm: No
             return None;
         }
         // Inactive pieces stay below the value (L1) or below zero (Linf).
-        let hj = super::piece_value(w, &u);
+        let hj = piece_value(w, &u);
         if st[j].role == Role::Inactive {
             let limit = if l1 { h } else { 0.0 };
             if hj > limit + tol * h.abs().max(scale * 1e-9) {
@@ -445,9 +445,9 @@ pub(crate) fn same(a: &[Structure], b: &[Structure]) -> bool {
 /// at their kink (a few `eta`); and in each, the active pieces whose tangential
 /// (torsional) part is below `kappa h` at a kink, for a few `kappa`.
 pub(crate) fn structures_near(ws: &[ContactWrenches], u: &V6, norm: Norm) -> Vec<Vec<Structure>> {
-    let h = super::support(ws, u, norm);
+    let h = support(ws, u, norm);
     let scale = h.abs().max(1e-300);
-    let vals: Vec<Real> = ws.iter().map(|w| super::piece_value(w, u)).collect();
+    let vals: Vec<Real> = ws.iter().map(|w| piece_value(w, u)).collect();
     let tan: Vec<Real> = ws
         .iter()
         .map(|w| w.mu * dot(u, &w.tangent[0]).hypot(dot(u, &w.tangent[1])))
@@ -564,10 +564,7 @@ mod tests {
             let ws: Vec<ContactWrenches> = cs.iter().map(|c| contact_wrenches(c, &ctx)).collect();
             for u0 in crate::quality::ball_directions(300) {
                 let mut order: Vec<usize> = (0..k).collect();
-                let vals: Vec<Real> = ws
-                    .iter()
-                    .map(|w| super::super::piece_value(w, &u0))
-                    .collect();
+                let vals: Vec<Real> = ws.iter().map(|w| super::piece_value(w, &u0)).collect();
                 order.sort_by(|&a, &b| vals[b].total_cmp(&vals[a]));
                 for m in 1..=2 {
                     let st: Vec<Structure> = (0..k)
