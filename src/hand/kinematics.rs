@@ -18,50 +18,12 @@
 //! assert!(tip.x > 0.1); // the index fingertip lies distal of the palm
 //! ```
 
-use super::{Hand, JointFrame};
+use super::frames::{tip_frame, HandFrames, TipFrame};
+use super::model::JointFrame;
+use super::{lanes, Hand};
 use crate::error::Result;
-use crate::math::{Iso3, Point3, Real, Rot3, Vec3};
+use crate::math::{Iso3, Real, Rot3, Vec3};
 use nalgebra as na;
-
-/// World position and pad normal of one fingertip.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TipFrame {
-    /// Centre of the fingertip pad (world).
-    pub point: Vec3,
-    /// Direction the pad faces (world, unit).
-    pub normal: Vec3,
-}
-
-/// The result of forward kinematics: reusable buffers, so evaluating a configuration
-/// allocates nothing once they exist ([`Hand::new_frames`]).
-#[derive(Debug, Clone, PartialEq)]
-pub struct HandFrames {
-    palm: Iso3,
-    /// `palm * base` of every finger (set with the palm).
-    pub(super) bases: Vec<Iso3>,
-    pub(super) links: Vec<Iso3>,
-    pub(super) joint_values: Vec<Real>,
-    pub(super) tips: Vec<TipFrame>,
-}
-
-impl HandFrames {
-    /// World frame of the palm.
-    pub fn palm(&self) -> &Iso3 {
-        &self.palm
-    }
-    /// World frame of every link (after its joint), in flat joint order.
-    pub fn links(&self) -> &[Iso3] {
-        &self.links
-    }
-    /// Joint angles (rad) after couplings, in flat joint order.
-    pub fn joint_values(&self) -> &[Real] {
-        &self.joint_values
-    }
-    /// Fingertip frames, one per finger.
-    pub fn fingertips(&self) -> &[TipFrame] {
-        &self.tips
-    }
-}
 
 /// The joint transform, reference form (used by tests against the fast form below).
 #[cfg(test)]
@@ -125,15 +87,6 @@ fn dh_step(t: &Iso3, a: Real, d: Real, (sh, ch): (Real, Real), (cb, sb): (Real, 
         p.z + vz + w * sz + (x * sy - y * sx),
     );
     Iso3::from_parts(na::Translation3::from(moved), Rot3::new_unchecked(q))
-}
-
-/// The fingertip site of `f` mapped by its last link frame `t`.
-#[inline]
-pub(super) fn tip_frame(f: &super::Finger, t: &Iso3) -> TipFrame {
-    TipFrame {
-        point: t.transform_point(&Point3::from(f.tip.point)).coords,
-        normal: t.rotation * f.tip.normal.into_inner(),
-    }
 }
 
 impl Hand {
@@ -206,7 +159,7 @@ impl Hand {
     /// [`Hand::set_palm_unchecked`] or a whole forward pass).
     pub fn forward_finger_unchecked(&self, finger: usize, dofs: &[Real], out: &mut HandFrames) {
         #[cfg(target_arch = "x86_64")]
-        if finger < 64 && self.dh_fingers & (1 << finger) != 0 && super::lanes::has_avx2() {
+        if finger < 64 && self.dh_fingers & (1 << finger) != 0 && lanes::has_avx2() {
             // SAFETY: the processor has AVX2 (checked just above).
             unsafe { self.forward_finger_avx2(finger, dofs, out, None) };
             return;
@@ -324,6 +277,182 @@ impl Hand {
             c += col * joint.drive.ratio;
         }
         j
+    }
+}
+
+impl Hand {
+    /// Whether [`Hand::forward_fingers_unchecked`] poses the fingers together (see the
+    /// module docs).
+    pub fn has_lanes(&self) -> bool {
+        self.lanes.is_some()
+    }
+
+    /// [`Hand::forward_finger_unchecked`] for every finger `i` with `changed[i]` (one flag
+    /// per finger), the same bits: the changed fingers of a group that fits the lanes
+    /// together when there are two or more, the others one at a time.
+    pub fn forward_fingers_unchecked(&self, changed: &[bool], dofs: &[Real], out: &mut HandFrames) {
+        self.forward_fingers_probed(changed, dofs, out, None, &mut []);
+    }
+
+    /// [`Hand::forward_fingers_unchecked`], and with a probe, for every finger `i` posed
+    /// (`i < far.len()`), `far[i]` set to the links the lanes found beyond it: bit `k` for the
+    /// link after joint `k` when its one geometry (a ball or a capsule) lies farther than the
+    /// probe's radius from its centre ([`Probe`]). Fingers posed one at a time, and links
+    /// with other geometry, report none (0 bits), so a caller tests those itself; a bit set
+    /// is certain up to rounding (the squared distances of the lanes, some 1e-16 relative).
+    /// A finger the lanes measured also has [`MEASURED`] set: its [`measurable`] links
+    /// whose bits are clear were found within the probe (up to the same rounding).
+    pub fn forward_fingers_probed(
+        &self,
+        changed: &[bool],
+        dofs: &[Real],
+        out: &mut HandFrames,
+        probe: Option<lanes::Probe>,
+        far: &mut [u64],
+    ) {
+        let probe = probe.filter(|_| far.len() >= self.fingers.len());
+        for (f, c) in far.iter_mut().zip(changed) {
+            if *c {
+                *f = 0;
+            }
+        }
+        let groups = self.lanes.as_ref().map_or(&[][..], |p| &p.groups[..]);
+        let mut next = groups.iter().peekable();
+        let mut fi = 0;
+        while fi < self.fingers.len() {
+            let Some(g) = next.next_if(|g| g.first == fi) else {
+                if changed[fi] {
+                    self.forward_finger_probed(fi, dofs, out, probe, far);
+                }
+                fi += 1;
+                continue;
+            };
+            let flags = &changed[fi..fi + g.fingers];
+            let mask = (flags.iter().enumerate()).fold(0u32, |m, (l, c)| m | (u32::from(*c) << l));
+            if mask.count_ones() < 2 {
+                // One finger costs less alone than a pass of the lanes.
+                for (l, _) in flags.iter().enumerate().filter(|(_, c)| **c) {
+                    self.forward_finger_probed(fi + l, dofs, out, probe, far);
+                }
+            } else {
+                let bases = &out.bases[fi..fi + g.fingers];
+                let pass = lanes::Pass {
+                    changed: mask,
+                    probe,
+                };
+                let o = lanes::Out {
+                    links: &mut out.links,
+                    values: &mut out.joint_values,
+                    far: &mut *far,
+                    tips: &mut out.tips,
+                };
+                #[cfg(target_arch = "x86_64")]
+                let simd = lanes::has_avx2();
+                #[cfg(not(target_arch = "x86_64"))]
+                let simd = false;
+                if simd {
+                    // SAFETY: the processor has AVX2 (`simd` is only true where it does).
+                    #[cfg(target_arch = "x86_64")]
+                    unsafe {
+                        lanes::avx2::forward(g, dofs, bases, pass, o)
+                    };
+                } else {
+                    lanes::forward_body(g, dofs, bases, pass, o);
+                }
+                for (l, _) in flags.iter().enumerate().filter(|(_, c)| **c) {
+                    // The AVX2 kernel maps the fingertips itself; the portable lanes leave them.
+                    if !simd {
+                        let f = &self.fingers[fi + l];
+                        let last = &out.links[f.first_joint + f.joints.len() - 1];
+                        out.tips[fi + l] = tip_frame(f, last);
+                    }
+                    if probe.is_some() {
+                        far[fi + l] |= lanes::MEASURED;
+                    }
+                }
+            }
+            fi += g.fingers;
+        }
+    }
+
+    /// [`Hand::forward_finger_unchecked`] by the one-finger AVX2 kernel: finger `fi` must be
+    /// a chain of DH joints. With a probe, its links measured as [`Hand::forward_finger_probed`]
+    /// reports them (the word returned; [`MEASURED`] alone without a probe).
+    ///
+    /// # Safety
+    /// The processor must have AVX2.
+    #[cfg(target_arch = "x86_64")]
+    pub(super) unsafe fn forward_finger_avx2(
+        &self,
+        fi: usize,
+        dofs: &[Real],
+        out: &mut HandFrames,
+        probe: Option<&lanes::Probe>,
+    ) -> u64 {
+        let f = &self.fingers[fi];
+        let range = f.first_joint..f.first_joint + f.joints.len();
+        let cores = &self.cores[range.clone()];
+        // SAFETY: the caller guarantees AVX2.
+        let (tip, word) = unsafe {
+            lanes::avx2::forward_one(
+                f,
+                &self.half_twist[range.clone()],
+                dofs,
+                &out.bases[fi],
+                (&mut out.joint_values[range.clone()], &mut out.links[range]),
+                probe.map(|p| (p, cores)),
+            )
+        };
+        out.tips[fi] = tip;
+        word
+    }
+
+    /// [`Hand::forward_finger_unchecked`], and with a probe its links measured as the lanes
+    /// measure theirs (the same bits), into `far[fi]` with [`MEASURED`].
+    fn forward_finger_probed(
+        &self,
+        fi: usize,
+        dofs: &[Real],
+        out: &mut HandFrames,
+        probe: Option<lanes::Probe>,
+        far: &mut [u64],
+    ) {
+        #[cfg(target_arch = "x86_64")]
+        if fi < 64 && self.dh_fingers & (1 << fi) != 0 && lanes::has_avx2() {
+            // SAFETY: the processor has AVX2 (checked just above).
+            let word = unsafe { self.forward_finger_avx2(fi, dofs, out, probe.as_ref()) };
+            if probe.is_some() {
+                far[fi] = word;
+            }
+            return;
+        }
+        self.forward_finger_unchecked(fi, dofs, out);
+        let Some(probe) = probe else { return };
+        let first = self.fingers[fi].first_joint;
+        let n = self.fingers[fi].joints.len().min(63);
+        let mut word = lanes::MEASURED;
+        for (k, (core, link)) in self.cores[first..first + n]
+            .iter()
+            .zip(&out.links[first..first + n])
+            .enumerate()
+        {
+            if let Some(core) = core {
+                word |= u64::from(core.far(link, &probe)) << k;
+            }
+        }
+        far[fi] = word;
+    }
+
+    /// Every finger posed (see [`Hand::forward_fingers_unchecked`]).
+    pub(super) fn forward_all_fingers_unchecked(&self, dofs: &[Real], out: &mut HandFrames) {
+        const ALL: [bool; 64] = [true; 64];
+        if self.lanes.is_some() && self.fingers.len() <= ALL.len() {
+            self.forward_fingers_unchecked(&ALL[..self.fingers.len()], dofs, out);
+        } else {
+            for fi in 0..self.fingers.len() {
+                self.forward_finger_unchecked(fi, dofs, out);
+            }
+        }
     }
 }
 

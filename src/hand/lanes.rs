@@ -31,7 +31,8 @@
 // Lane-wise arithmetic reads best with lane indices.
 #![allow(clippy::needless_range_loop)]
 
-use super::{Finger, Geometry, Hand, JointFrame};
+use super::frames::TipFrame;
+use super::model::{Finger, Geometry, JointFrame};
 use crate::math::Vec3;
 use crate::math::{Iso3, Real, Rot3};
 use nalgebra as na;
@@ -130,12 +131,12 @@ struct JointLanes {
 /// Up to [`LANES`] consecutive fingers posed together: chains of the same number of DH
 /// joints.
 #[derive(Debug, Clone, PartialEq)]
-struct Group {
+pub(super) struct Group {
     /// Its first finger and first joint (flat order); finger `first + l` has the joints
     /// `first_joint + l n..first_joint + (l + 1) n`.
-    first: usize,
+    pub(super) first: usize,
     first_joint: usize,
-    fingers: usize,
+    pub(super) fingers: usize,
     joints: Vec<JointLanes>,
     /// The fingertip sites (point, normal) of the lanes' fingers, last link frame.
     tip_point: [L; 3],
@@ -147,7 +148,7 @@ struct Group {
 /// group that does not fit, one at a time).
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct LanePlan {
-    groups: Vec<Group>,
+    pub(super) groups: Vec<Group>,
 }
 
 impl LanePlan {
@@ -296,7 +297,7 @@ impl Core {
     /// Whether this core at link frame `t` lies beyond the probe: [`probe_far`]'s operations
     /// for one link (the same bits as a lane's).
     #[inline]
-    fn far(&self, t: &Iso3, probe: &Probe) -> bool {
+    pub(super) fn far(&self, t: &Iso3, probe: &Probe) -> bool {
         let q = t.rotation.quaternion();
         let p = &t.translation.vector;
         let frame = ([q.w, q.i, q.j, q.k], [p.x, p.y, p.z]);
@@ -413,19 +414,19 @@ fn probe_far(j: &JointLanes, t: &FrameLanes, probe: &Probe) -> u32 {
 
 /// Where a pass of the lanes writes: the links and joint values (flat joint order) and, with
 /// a probe, the far links of every finger (bit `k`: the link after joint `k`).
-struct Out<'a> {
-    links: &'a mut [Iso3],
-    values: &'a mut [Real],
-    far: &'a mut [u64],
+pub(super) struct Out<'a> {
+    pub(super) links: &'a mut [Iso3],
+    pub(super) values: &'a mut [Real],
+    pub(super) far: &'a mut [u64],
     /// The fingertips (the AVX2 kernel writes them; the portable lanes leave them).
-    tips: &'a mut [super::TipFrame],
+    pub(super) tips: &'a mut [TipFrame],
 }
 
 /// A pass of the lanes: the lanes in `changed` are written, and measured against the probe.
 #[derive(Clone, Copy)]
-struct Pass {
-    changed: u32,
-    probe: Option<Probe>,
+pub(super) struct Pass {
+    pub(super) changed: u32,
+    pub(super) probe: Option<Probe>,
 }
 
 /// A frame per lane: quaternion `(w, x, y, z)` and translation.
@@ -440,7 +441,7 @@ struct FrameLanes {
 
 /// The chain of every lane; writes the links (and joint values) of the fingers in `changed`.
 #[inline(always)]
-fn forward_body(plan: &Group, dofs: &[Real], bases: &[Iso3], pass: Pass, out: Out<'_>) {
+pub(super) fn forward_body(plan: &Group, dofs: &[Real], bases: &[Iso3], pass: Pass, out: Out<'_>) {
     let changed = pass.changed;
     let mut t = FrameLanes {
         w: L::splat(1.0),
@@ -511,8 +512,11 @@ fn forward_body(plan: &Group, dofs: &[Real], bases: &[Iso3], pass: Pass, out: Ou
 /// [`forward_body`] in AVX2 intrinsics (the compiler pairs the portable lanes two by two):
 /// the same operations in the same order, so the same bits (tested against both).
 #[cfg(target_arch = "x86_64")]
-mod avx2 {
-    use super::{na, Group, Iso3, JointLanes, Out, Pass, Probe, Real, Rot3, L, LANES};
+pub(super) mod avx2 {
+    use super::{
+        na, Finger, Group, Iso3, JointFrame, JointLanes, Out, Pass, Probe, Real, Rot3, TipFrame, L,
+        LANES,
+    };
     use crate::math::Vec3;
     use std::arch::x86_64::*;
 
@@ -712,14 +716,14 @@ mod avx2 {
     /// [`super::Core::far`] measures it (the same operations, three components a register),
     /// into the returned word (bit `k` for the link after joint `k`, with [`super::MEASURED`]).
     #[target_feature(enable = "avx2")]
-    pub(super) fn forward_one(
-        f: &super::Finger,
+    pub(in crate::hand) fn forward_one(
+        f: &Finger,
         twist: &[(Real, Real)],
         dofs: &[Real],
         base: &Iso3,
         (values, links): (&mut [Real], &mut [Iso3]),
         probe: Option<(&Probe, &[Option<super::Core>])>,
-    ) -> (super::super::TipFrame, u64) {
+    ) -> (TipFrame, u64) {
         let mut word = super::MEASURED;
         let centre = probe.map(|(p, _)| _mm256_setr_pd(p.center.x, p.center.y, p.center.z, 0.0));
         let r = base.rotation.quaternion();
@@ -737,7 +741,7 @@ mod avx2 {
             let mut angle = [0.0; BLOCK];
             for ((j, value), a) in joints.iter().zip(values.iter_mut()).zip(&mut angle) {
                 *value = j.drive.offset + j.drive.ratio * dofs[j.drive.dof];
-                if let super::JointFrame::Dh { theta, .. } = &j.frame {
+                if let JointFrame::Dh { theta, .. } = &j.frame {
                     *a = theta + *value;
                 }
             }
@@ -746,7 +750,7 @@ mod avx2 {
             let st = lanes(mul(mul(two, sh), ch));
             let (sh, ch) = (lanes(sh), lanes(ch));
             for (k, ((j, link), &(cb, sb))) in joints.iter().zip(links).zip(twist).enumerate() {
-                let super::JointFrame::Dh { a, d, .. } = j.frame else {
+                let JointFrame::Dh { a, d, .. } = j.frame else {
                     continue;
                 };
                 let joint = b * BLOCK + k;
@@ -792,7 +796,7 @@ mod avx2 {
         };
         let point = lanes(add(rotate(&f.tip.point), t));
         let normal = lanes(rotate(&f.tip.normal));
-        let tip = super::super::TipFrame {
+        let tip = TipFrame {
             point: Vec3::new(point[0], point[1], point[2]),
             normal: Vec3::new(normal[0], normal[1], normal[2]),
         };
@@ -824,7 +828,13 @@ mod avx2 {
     }
 
     #[target_feature(enable = "avx2")]
-    pub(super) fn forward(plan: &Group, dofs: &[Real], bases: &[Iso3], pass: Pass, out: Out<'_>) {
+    pub(in crate::hand) fn forward(
+        plan: &Group,
+        dofs: &[Real],
+        bases: &[Iso3],
+        pass: Pass,
+        out: Out<'_>,
+    ) {
         let changed = pass.changed;
         let (mut w0, mut x0, mut y0, mut z0) =
             ([1.0; LANES], [0.0; LANES], [0.0; LANES], [0.0; LANES]);
@@ -926,191 +936,10 @@ mod avx2 {
         let normal = [lanes(normal[0]), lanes(normal[1]), lanes(normal[2])];
         for l in 0..plan.fingers {
             if changed & (1 << l) != 0 {
-                out.tips[plan.first + l] = super::super::TipFrame {
+                out.tips[plan.first + l] = TipFrame {
                     point: Vec3::new(point[0][l], point[1][l], point[2][l]),
                     normal: Vec3::new(normal[0][l], normal[1][l], normal[2][l]),
                 };
-            }
-        }
-    }
-}
-
-impl Hand {
-    /// Whether [`Hand::forward_fingers_unchecked`] poses the fingers together (see the
-    /// module docs).
-    pub fn has_lanes(&self) -> bool {
-        self.lanes.is_some()
-    }
-
-    /// [`Hand::forward_finger_unchecked`] for every finger `i` with `changed[i]` (one flag
-    /// per finger), the same bits: the changed fingers of a group that fits the lanes
-    /// together when there are two or more, the others one at a time.
-    pub fn forward_fingers_unchecked(
-        &self,
-        changed: &[bool],
-        dofs: &[Real],
-        out: &mut super::HandFrames,
-    ) {
-        self.forward_fingers_probed(changed, dofs, out, None, &mut []);
-    }
-
-    /// [`Hand::forward_fingers_unchecked`], and with a probe, for every finger `i` posed
-    /// (`i < far.len()`), `far[i]` set to the links the lanes found beyond it: bit `k` for the
-    /// link after joint `k` when its one geometry (a ball or a capsule) lies farther than the
-    /// probe's radius from its centre ([`Probe`]). Fingers posed one at a time, and links
-    /// with other geometry, report none (0 bits), so a caller tests those itself; a bit set
-    /// is certain up to rounding (the squared distances of the lanes, some 1e-16 relative).
-    /// A finger the lanes measured also has [`MEASURED`] set: its [`measurable`] links
-    /// whose bits are clear were found within the probe (up to the same rounding).
-    pub fn forward_fingers_probed(
-        &self,
-        changed: &[bool],
-        dofs: &[Real],
-        out: &mut super::HandFrames,
-        probe: Option<Probe>,
-        far: &mut [u64],
-    ) {
-        let probe = probe.filter(|_| far.len() >= self.fingers.len());
-        for (f, c) in far.iter_mut().zip(changed) {
-            if *c {
-                *f = 0;
-            }
-        }
-        let groups = self.lanes.as_ref().map_or(&[][..], |p| &p.groups[..]);
-        let mut next = groups.iter().peekable();
-        let mut fi = 0;
-        while fi < self.fingers.len() {
-            let Some(g) = next.next_if(|g| g.first == fi) else {
-                if changed[fi] {
-                    self.forward_finger_probed(fi, dofs, out, probe, far);
-                }
-                fi += 1;
-                continue;
-            };
-            let flags = &changed[fi..fi + g.fingers];
-            let mask = (flags.iter().enumerate()).fold(0u32, |m, (l, c)| m | (u32::from(*c) << l));
-            if mask.count_ones() < 2 {
-                // One finger costs less alone than a pass of the lanes.
-                for (l, _) in flags.iter().enumerate().filter(|(_, c)| **c) {
-                    self.forward_finger_probed(fi + l, dofs, out, probe, far);
-                }
-            } else {
-                let bases = &out.bases[fi..fi + g.fingers];
-                let pass = Pass {
-                    changed: mask,
-                    probe,
-                };
-                let o = Out {
-                    links: &mut out.links,
-                    values: &mut out.joint_values,
-                    far: &mut *far,
-                    tips: &mut out.tips,
-                };
-                #[cfg(target_arch = "x86_64")]
-                let simd = has_avx2();
-                #[cfg(not(target_arch = "x86_64"))]
-                let simd = false;
-                if simd {
-                    // SAFETY: the processor has AVX2 (`simd` is only true where it does).
-                    #[cfg(target_arch = "x86_64")]
-                    unsafe {
-                        avx2::forward(g, dofs, bases, pass, o)
-                    };
-                } else {
-                    forward_body(g, dofs, bases, pass, o);
-                }
-                for (l, _) in flags.iter().enumerate().filter(|(_, c)| **c) {
-                    // The AVX2 kernel maps the fingertips itself; the portable lanes leave them.
-                    if !simd {
-                        let f = &self.fingers[fi + l];
-                        let last = &out.links[f.first_joint + f.joints.len() - 1];
-                        out.tips[fi + l] = super::kinematics::tip_frame(f, last);
-                    }
-                    if probe.is_some() {
-                        far[fi + l] |= MEASURED;
-                    }
-                }
-            }
-            fi += g.fingers;
-        }
-    }
-
-    /// [`Hand::forward_finger_unchecked`] by the one-finger AVX2 kernel: finger `fi` must be
-    /// a chain of DH joints. With a probe, its links measured as [`Hand::forward_finger_probed`]
-    /// reports them (the word returned; [`MEASURED`] alone without a probe).
-    ///
-    /// # Safety
-    /// The processor must have AVX2.
-    #[cfg(target_arch = "x86_64")]
-    pub(super) unsafe fn forward_finger_avx2(
-        &self,
-        fi: usize,
-        dofs: &[Real],
-        out: &mut super::HandFrames,
-        probe: Option<&Probe>,
-    ) -> u64 {
-        let f = &self.fingers[fi];
-        let range = f.first_joint..f.first_joint + f.joints.len();
-        let cores = &self.cores[range.clone()];
-        // SAFETY: the caller guarantees AVX2.
-        let (tip, word) = unsafe {
-            avx2::forward_one(
-                f,
-                &self.half_twist[range.clone()],
-                dofs,
-                &out.bases[fi],
-                (&mut out.joint_values[range.clone()], &mut out.links[range]),
-                probe.map(|p| (p, cores)),
-            )
-        };
-        out.tips[fi] = tip;
-        word
-    }
-
-    /// [`Hand::forward_finger_unchecked`], and with a probe its links measured as the lanes
-    /// measure theirs (the same bits), into `far[fi]` with [`MEASURED`].
-    fn forward_finger_probed(
-        &self,
-        fi: usize,
-        dofs: &[Real],
-        out: &mut super::HandFrames,
-        probe: Option<Probe>,
-        far: &mut [u64],
-    ) {
-        #[cfg(target_arch = "x86_64")]
-        if fi < 64 && self.dh_fingers & (1 << fi) != 0 && has_avx2() {
-            // SAFETY: the processor has AVX2 (checked just above).
-            let word = unsafe { self.forward_finger_avx2(fi, dofs, out, probe.as_ref()) };
-            if probe.is_some() {
-                far[fi] = word;
-            }
-            return;
-        }
-        self.forward_finger_unchecked(fi, dofs, out);
-        let Some(probe) = probe else { return };
-        let first = self.fingers[fi].first_joint;
-        let n = self.fingers[fi].joints.len().min(63);
-        let mut word = MEASURED;
-        for (k, (core, link)) in self.cores[first..first + n]
-            .iter()
-            .zip(&out.links[first..first + n])
-            .enumerate()
-        {
-            if let Some(core) = core {
-                word |= u64::from(core.far(link, &probe)) << k;
-            }
-        }
-        far[fi] = word;
-    }
-
-    /// Every finger posed (see [`Hand::forward_fingers_unchecked`]).
-    pub(super) fn forward_all_fingers_unchecked(&self, dofs: &[Real], out: &mut super::HandFrames) {
-        const ALL: [bool; 64] = [true; 64];
-        if self.lanes.is_some() && self.fingers.len() <= ALL.len() {
-            self.forward_fingers_unchecked(&ALL[..self.fingers.len()], dofs, out);
-        } else {
-            for fi in 0..self.fingers.len() {
-                self.forward_finger_unchecked(fi, dofs, out);
             }
         }
     }
@@ -1164,7 +993,7 @@ mod tests {
                 extra.name.push_str("_extra");
                 f.joints.push(extra);
             }
-            let five = Hand::assemble(
+            let five = crate::hand::Hand::assemble(
                 "five".into(),
                 five.palm_geometry.clone(),
                 five.fingers.clone(),
@@ -1322,7 +1151,7 @@ mod tests {
                 }
                 for (fi, f) in hand.fingers.iter().enumerate().take(4) {
                     if mask[fi] {
-                        plain.tips[fi] = super::super::kinematics::tip_frame(
+                        plain.tips[fi] = super::super::frames::tip_frame(
                             f,
                             &plain.links[f.first_joint + f.joints.len() - 1],
                         );
