@@ -113,21 +113,32 @@ fn mesh_distances_match_brute_force_over_all_triangles() {
 }
 
 #[test]
-fn robosuite_meshes_load_or_are_rejected_with_a_reason() {
-    for name in ["lemon.stl", "bread.stl"] {
-        match Object::from_mesh_file(asset(name), 1.0) {
-            Ok(o) => {
-                eprintln!("{name}: loaded, volume {}", o.volume());
-                assert!(o.volume() > 0.0)
-            }
-            Err(e) => {
-                let s = e.to_string();
-                eprintln!("{name}: {s}");
-                assert!(
-                    s.contains(name) && (s.contains("watertight") || s.contains("manifold")),
-                    "{s}"
-                );
-            }
-        }
+fn robosuite_meshes_load_watertight_with_the_volume_of_their_triangles() {
+    // Both robosuite meshes are closed once their duplicated vertices are welded; the volume
+    // is checked against the divergence theorem over the file's own triangles (binary STL
+    // read here: 80-byte header, a count, 50 bytes per triangle).
+    for (name, triangles) in [("lemon.stl", 528), ("bread.stl", 104)] {
+        let o = Object::from_mesh_file(asset(name), 1.0).unwrap_or_else(|e| panic!("{e}"));
+        let bytes = std::fs::read(asset(name)).unwrap();
+        let n = u32::from_le_bytes(bytes[80..84].try_into().unwrap()) as usize;
+        assert_eq!(n, triangles, "{name}");
+        let f = |at: usize| f32::from_le_bytes(bytes[at..at + 4].try_into().unwrap()) as f64;
+        let volume: f64 = (0..n)
+            .map(|t| {
+                let v = |k: usize| {
+                    let at = 84 + 50 * t + 12 + 12 * k;
+                    [f(at), f(at + 4), f(at + 8)]
+                };
+                let (a, b, c) = (v(0), v(1), v(2));
+                let cross = [
+                    b[1] * c[2] - b[2] * c[1],
+                    b[2] * c[0] - b[0] * c[2],
+                    b[0] * c[1] - b[1] * c[0],
+                ];
+                (a[0] * cross[0] + a[1] * cross[1] + a[2] * cross[2]) / 6.0
+            })
+            .sum();
+        let rel = (o.volume() - volume.abs()).abs() / volume.abs();
+        assert!(rel < 1e-9, "{name}: volume {} against {volume}", o.volume());
     }
 }
