@@ -56,7 +56,7 @@ impl Object {
     /// object, when [`Object::clearance`] would report a gap above `max_gap` too: the
     /// bounding sphere's, computed in the link's frame (the object's centre moved there once,
     /// no geometry moved out) with a margin of 1e-12 m over the rounding of either frame, and
-    /// for a mesh its distance grid's ([`grid::DistanceGrid`], which `clearance` reports as
+    /// for a mesh its distance grid's ([`crate::object::grid::DistanceGrid`], which `clearance` reports as
     /// the gap there). So a caller that skips geometry beyond `max_gap` skips exactly what it
     /// would skip after [`Object::clearance`] and no more. Boxes always answer `false`.
     pub fn gap_exceeds(&self, g: &Geometry, link: &Iso3, max_gap: Real) -> bool {
@@ -95,7 +95,7 @@ impl Object {
     /// assert!(sphere.probe(1e-3).is_some());
     /// assert!(sphere.probe(-1.0).is_none());
     /// ```
-    pub fn probe(&self, max_gap: Real) -> Option<Probe> {
+    pub(crate) fn probe(&self, max_gap: Real) -> Option<Probe> {
         Probe::new(
             self.center_of_mass(),
             self.torque_scale() + max_gap + MARGIN,

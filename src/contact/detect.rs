@@ -107,7 +107,7 @@ pub fn detect_contacts(
 
 /// What detection finds for one finger (see [`detect_fingers_into`]).
 #[derive(Debug, Clone, Default, PartialEq)]
-pub struct FingerReport {
+pub(crate) struct FingerReport {
     /// The fingertip pad's gap (m).
     pub tip_gap: Real,
     /// The pad's contact, when it touches.
@@ -256,7 +256,7 @@ fn detect_links_until(
 }
 
 /// The palm: penetrations and touches pushed.
-pub fn detect_palm_into(
+pub(crate) fn detect_palm_into(
     hand: &Hand,
     frames: &HandFrames,
     object: &Object,
@@ -287,7 +287,8 @@ pub fn detect_palm_into(
 /// Bit `k` of `far[fi]` (where given) set: the link after the finger's joint `k` is known
 /// to be beyond the tolerance, as [`Hand::forward_fingers_probed`] reports it with the
 /// object's [`Object::probe`]; its geometry is not tested (the report is the same).
-pub fn detect_fingers_into(
+#[cfg(test)]
+pub(crate) fn detect_fingers_into(
     hand: &Hand,
     frames: &HandFrames,
     object: &Object,
@@ -302,7 +303,7 @@ pub fn detect_fingers_into(
 /// its first penetration (its pad's, else its first link's): its report then lists that one
 /// penetration and is otherwise incomplete. Returns the fingers that stopped so (a bit
 /// each): enough to tell which fingers penetrate, as a regeneration needs, for less.
-pub fn screen_fingers_into(
+pub(crate) fn screen_fingers_into(
     hand: &Hand,
     frames: &HandFrames,
     object: &Object,
@@ -344,7 +345,12 @@ impl ContactReport {
     /// The report of the whole hand from its fingers' and the palm's, in the order
     /// [`detect_contacts_into`] gives (pads' penetrations first, then the links' by finger,
     /// then the palm's).
-    pub fn assemble(&mut self, fingers: &[FingerReport], palm: &[LinkHit], palm_touch: &[LinkHit]) {
+    pub(crate) fn assemble(
+        &mut self,
+        fingers: &[FingerReport],
+        palm: &[LinkHit],
+        palm_touch: &[LinkHit],
+    ) {
         self.contacts.clear();
         self.fingertip_gaps.clear();
         self.penetrations.clear();
@@ -424,4 +430,120 @@ pub fn detect_contacts_into(
         &mut out.penetrations,
         &mut out.link_contacts,
     );
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn per_finger_reports_assemble_into_the_whole_hands() {
+        // Detection finger by finger (what paper mode caches) and the palm, assembled, is the
+        // report of the whole hand: the same contacts, gaps, penetrations and touches in the
+        // same order, over random poses that touch, penetrate and miss; so too when the lanes
+        // that pose the fingers have found the links beyond the object's bounding sphere (which
+        // detection then skips).
+        use crate::contact::{
+            detect_contacts, ContactOptions, ContactReport, FingerReport, LinkId,
+        };
+        use crate::hand::human::human_hand;
+        use crate::math::{Iso3, SwarmRng, Vec3};
+        use crate::object::Object;
+        use rand::{RngExt, SeedableRng};
+        let hand = human_hand();
+        let opts = ContactOptions::default();
+        let mut rng = SwarmRng::seed_from_u64(9);
+        let mut frames = hand.new_frames();
+        let mut fingers = vec![FingerReport::default(); hand.fingers().len()];
+        let (mut palm, mut palm_touch) = (Vec::new(), Vec::new());
+        let mut assembled = ContactReport::default();
+        let mut seen = [0usize; 3];
+        let (mut skipped, mut stopped_early) = (0, 0);
+        for (name, at) in [
+            ("sphere", Vec3::new(0.08, 0.0, 0.07)),
+            ("cube", Vec3::new(0.14, 0.0, 0.07)),
+            ("barrel", Vec3::new(0.08, 0.0, 0.08)),
+        ] {
+            for _ in 0..300 {
+                // Anywhere from in front of the fingers to into the palm.
+                let shift = Vec3::new(rng.random(), rng.random::<f64>() - 0.5, rng.random()) * 0.08;
+                let obj = Object::builtin(name).unwrap().with_pose(Iso3::translation(
+                    at.x - shift.x,
+                    at.y - shift.y,
+                    at.z - shift.z,
+                ));
+                let dofs: Vec<f64> = hand
+                    .dofs()
+                    .iter()
+                    .map(|d| d.min + (d.max - d.min) * rng.random::<f64>())
+                    .collect();
+                hand.forward_unchecked(&dofs, &Iso3::identity(), &mut frames);
+                let whole = detect_contacts(&hand, &frames, &obj, &opts);
+                palm.clear();
+                palm_touch.clear();
+                detect_palm_into(&hand, &frames, &obj, &opts, &mut palm, &mut palm_touch);
+                let all = vec![true; hand.fingers().len()];
+                let none = vec![0u64; all.len()];
+                detect_fingers_into(&hand, &frames, &obj, &opts, (&all, &none), &mut fingers);
+                assembled.assemble(&fingers, &palm, &palm_touch);
+                assert_eq!(assembled, whole, "{name}");
+                // Posed again by the lanes with the object's probe: the same frames, and the
+                // links found far skipped.
+                let mut far = vec![0u64; all.len()];
+                let probe = obj.probe(opts.tolerance);
+                hand.forward_fingers_probed(&all, &dofs, &mut frames, probe, &mut far);
+                skipped += (far.iter())
+                    .map(|f| (f & !crate::hand::MEASURED).count_ones() as usize)
+                    .sum::<usize>();
+                detect_fingers_into(&hand, &frames, &obj, &opts, (&all, &far), &mut fingers);
+                assembled.assemble(&fingers, &palm, &palm_touch);
+                assert_eq!(assembled, whole, "{name}");
+                // Screened (each finger may stop at its first penetration): the fingers that stop
+                // are those that penetrate, each report then holds that first penetration (the
+                // pad's, else its first link's), and every other finger's report is complete.
+                let full = fingers.clone();
+                let stop = (1u64 << all.len()) - 1;
+                let mut screened = vec![FingerReport::default(); all.len()];
+                let stopped = screen_fingers_into(
+                    &hand,
+                    &frames,
+                    &obj,
+                    &opts,
+                    (&all, &far),
+                    stop,
+                    &mut screened,
+                );
+                for (fi, (s, f)) in screened.iter().zip(&full).enumerate() {
+                    let first = f.tip_penetration.or(f.penetrations.first().copied());
+                    assert_eq!(stopped & (1 << fi) != 0, first.is_some(), "{name} {fi}");
+                    if first.is_some() {
+                        assert_eq!(s.tip_penetration.or(s.penetrations.first().copied()), first);
+                        assert!(
+                            s.penetrations.len() <= 1 && s.tip_gap.to_bits() == f.tip_gap.to_bits()
+                        );
+                        stopped_early += usize::from(f.penetrations.len() > s.penetrations.len());
+                    } else {
+                        assert_eq!(s, f, "{name} {fi}");
+                    }
+                }
+                seen[0] += usize::from(!whole.contacts.is_empty());
+                // The palm's penetration after some finger's (the order is part of the report).
+                let palm_pen = whole.penetrations.iter().any(|h| h.link == LinkId::Palm);
+                let link_pen = whole.penetrations.iter().any(|h| h.link != LinkId::Palm);
+                seen[1] += usize::from(palm_pen && link_pen);
+                seen[2] += usize::from(!whole.link_contacts.is_empty());
+            }
+        }
+        // Of the 10,800 links the lanes posed (900 poses, four fingers, three capsules), 5,933
+        // were found beyond and skipped.
+        assert!(skipped > 4000, "{skipped} links skipped");
+        assert!(
+            stopped_early > 10,
+            "{stopped_early} screens stopped before a penetration"
+        );
+        assert!(
+            seen.iter().all(|&s| s >= 5),
+            "contacts, penetrations, touches seen: {seen:?}"
+        );
+    }
 }

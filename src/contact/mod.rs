@@ -40,10 +40,10 @@ mod detect;
 pub use clearance::Clearance;
 pub use close::{CloseOutcome, Closer, ClosingOptions};
 pub use detect::{
-    detect_contacts, detect_contacts_into, detect_fingers_into, detect_fingertips_into,
-    detect_palm_into, screen_fingers_into, ContactOptions, ContactReport, FingerReport, LinkHit,
-    LinkId,
+    detect_contacts, detect_contacts_into, detect_fingertips_into, ContactOptions, ContactReport,
+    LinkHit, LinkId,
 };
+pub(crate) use detect::{detect_palm_into, screen_fingers_into, FingerReport};
 
 use crate::math::{Real, Vec3};
 use serde::{Deserialize, Serialize};

@@ -15,7 +15,7 @@ pub struct TipFrame {
 }
 
 /// The result of forward kinematics: reusable buffers, so evaluating a configuration
-/// allocates nothing once they exist ([`Hand::new_frames`]).
+/// allocates nothing once they exist ([`super::Hand::new_frames`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct HandFrames {
     pub(super) palm: Iso3,

@@ -283,14 +283,20 @@ impl Hand {
 impl Hand {
     /// Whether [`Hand::forward_fingers_unchecked`] poses the fingers together (see the
     /// module docs).
-    pub fn has_lanes(&self) -> bool {
+    #[cfg(test)]
+    pub(crate) fn has_lanes(&self) -> bool {
         self.lanes.is_some()
     }
 
     /// [`Hand::forward_finger_unchecked`] for every finger `i` with `changed[i]` (one flag
     /// per finger), the same bits: the changed fingers of a group that fits the lanes
     /// together when there are two or more, the others one at a time.
-    pub fn forward_fingers_unchecked(&self, changed: &[bool], dofs: &[Real], out: &mut HandFrames) {
+    pub(crate) fn forward_fingers_unchecked(
+        &self,
+        changed: &[bool],
+        dofs: &[Real],
+        out: &mut HandFrames,
+    ) {
         self.forward_fingers_probed(changed, dofs, out, None, &mut []);
     }
 
@@ -302,7 +308,7 @@ impl Hand {
     /// is certain up to rounding (the squared distances of the lanes, some 1e-16 relative).
     /// A finger the lanes measured also has [`MEASURED`] set: its [`measurable`] links
     /// whose bits are clear were found within the probe (up to the same rounding).
-    pub fn forward_fingers_probed(
+    pub(crate) fn forward_fingers_probed(
         &self,
         changed: &[bool],
         dofs: &[Real],

@@ -359,11 +359,11 @@ where
 
 /// Set in a finger's word of [`Hand::forward_fingers_probed`]'s `far` when the lanes measured
 /// the finger's links against the probe (bit 63: no finger has that many joints).
-pub const MEASURED: u64 = 1 << 63;
+pub(crate) const MEASURED: u64 = 1 << 63;
 
 /// Whether the lanes measure a link of this geometry against a probe: exactly one ball or
 /// capsule (the geometry the lanes hold as a core segment and a radius).
-pub fn measurable(geometry: &[Geometry]) -> bool {
+pub(crate) fn measurable(geometry: &[Geometry]) -> bool {
     matches!(
         geometry,
         [Geometry::Capsule { .. }] | [Geometry::Sphere { .. }]
@@ -375,7 +375,7 @@ pub fn measurable(geometry: &[Geometry]) -> bool {
 /// `radius` from `center` (the distance from `center` to its core segment, less its radius,
 /// exceeds `radius`) is reported far.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Probe {
+pub(crate) struct Probe {
     center: Vec3,
     radius: Real,
 }
@@ -389,7 +389,7 @@ impl Probe {
     /// assert!(Probe::new(Vec3::zeros(), 0.03).is_some());
     /// assert!(Probe::new(Vec3::zeros(), -1e-3).is_none());
     /// ```
-    pub fn new(center: Vec3, radius: Real) -> Option<Probe> {
+    pub(crate) fn new(center: Vec3, radius: Real) -> Option<Probe> {
         (center.iter().all(|c| c.is_finite()) && radius.is_finite() && radius >= 0.0)
             .then_some(Probe { center, radius })
     }

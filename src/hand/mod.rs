@@ -32,7 +32,7 @@ pub use file::{
     OriginDesc, PalmDesc,
 };
 pub use frames::{HandFrames, TipFrame};
-pub use lanes::{measurable, Probe, MEASURED};
+pub(crate) use lanes::{measurable, Probe, MEASURED};
 pub use model::{CloseDirection, Dof, Drive, Finger, Fingertip, Geometry, Joint, JointFrame};
 
 use crate::error::{Error, Result};

@@ -124,7 +124,7 @@ pub struct Finger {
 }
 
 impl Finger {
-    /// Index of this finger's first joint in [`Hand::joints`] order.
+    /// Index of this finger's first joint in [`super::Hand::joints`] order.
     pub fn first_joint(&self) -> usize {
         self.first_joint
     }
