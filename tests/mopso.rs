@@ -216,11 +216,11 @@ impl Problem for Screened {
     fn regenerate(&self, x: &mut [f64], ws: &mut (), rng: &mut SwarmRng) -> bool {
         self.inner.regenerate(x, ws, rng)
     }
-    fn screen(&self, x: &[f64], _: &mut ()) -> Option<u64> {
+    fn screen(&self, x: &[f64], _: &mut ()) -> bool {
         let doomed = x[0] < 0.0;
         self.screened
             .fetch_add(usize::from(doomed), Ordering::Relaxed);
-        doomed.then_some(1)
+        doomed
     }
 }
 

@@ -157,6 +157,13 @@ fn paper_pso_regenerates_identically_for_any_thread_count() {
     assert_eq!(a.archive, b.archive);
 }
 
+/// A workspace right after an evaluation of `x` (holding what it found).
+fn used_clone(p: &GraspProblem, x: &[f64]) -> <GraspProblem as Problem>::Workspace {
+    let mut ws = p.new_workspace();
+    p.evaluate(x, &mut vec![0.0; p.num_objectives()], &mut ws);
+    ws
+}
+
 #[test]
 fn paper_mode_reuses_unchanged_fingers_exactly() {
     // An evaluation after another in the same workspace recomputes only the fingers (and,
@@ -215,33 +222,40 @@ fn paper_mode_reuses_unchanged_fingers_exactly() {
                 _ => {}
             }
             let mut f = [0.0];
-            let (cv, note) = p.evaluate_noted(&x, &mut f, &mut used);
+            let cv = p.evaluate(&x, &mut f, &mut used);
             let mut fresh_f = [0.0];
-            let (fresh_cv, fresh_note) = p.evaluate_noted(&x, &mut fresh_f, &mut p.new_workspace());
+            let fresh_cv = p.evaluate(&x, &mut fresh_f, &mut p.new_workspace());
             assert_eq!(cv.to_bits(), fresh_cv.to_bits(), "{object} step {step}");
             assert_eq!(f[0].to_bits(), fresh_f[0].to_bits(), "{object} step {step}");
-            assert_eq!(note, fresh_note, "{object} step {step}");
-            // The screen gives the evaluation's note (never "none", 0) exactly when
-            // regenerating from it changes `x`, in a used workspace or a fresh one, and the
-            // evaluation after it is unchanged.
-            let mut y = x.clone();
-            let mut draws = <graspswarm::mopso::SwarmRng as rand::SeedableRng>::seed_from_u64(1);
-            let redraws = p.regenerate_noted(&mut y, note, &mut p.new_workspace(), &mut draws);
-            let expected = (redraws && note != 0).then_some(note);
+            // Regenerating right after the evaluation (from what it kept in the workspace)
+            // draws what regenerating in a fresh workspace (detecting again) draws.
+            let draws = || <graspswarm::mopso::SwarmRng as rand::SeedableRng>::seed_from_u64(1);
+            let (mut y, mut z) = (x.clone(), x.clone());
+            let mut after = used_clone(&p, &x);
+            let redraws = p.regenerate(&mut y, &mut after, &mut draws());
+            let fresh = p.regenerate(&mut z, &mut p.new_workspace(), &mut draws());
+            assert_eq!((redraws, &y), (fresh, &z), "{object} step {step}");
+            // The screen says a row will be regenerated exactly when regenerating changes
+            // it (these `x` are within bounds, never clamped), in a used workspace or a
+            // fresh one, and regenerating after the screen draws the same; the evaluation
+            // after a screen is unchanged.
             assert_eq!(
                 p.screen(&x, &mut p.new_workspace()),
-                expected,
+                redraws,
                 "{object} {step}"
             );
-            assert_eq!(p.screen(&x, &mut used), expected, "{object} step {step}");
-            screened += usize::from(expected.is_some());
+            assert_eq!(p.screen(&x, &mut used), redraws, "{object} step {step}");
+            if redraws {
+                let mut w = x.clone();
+                let mut screened_ws = p.new_workspace();
+                assert!(p.screen(&x, &mut screened_ws));
+                assert!(p.regenerate(&mut w, &mut screened_ws, &mut draws()));
+                assert_eq!(w, y, "{object} step {step}");
+            }
+            screened += usize::from(redraws);
             let mut again = [0.0];
-            let (cv2, note2) = p.evaluate_noted(&x, &mut again, &mut used);
-            assert_eq!(
-                (cv2.to_bits(), note2),
-                (cv.to_bits(), note),
-                "{object} {step}"
-            );
+            let cv2 = p.evaluate(&x, &mut again, &mut used);
+            assert_eq!(cv2.to_bits(), cv.to_bits(), "{object} {step}");
             assert_eq!(again[0].to_bits(), f[0].to_bits(), "{object} step {step}");
             let (g, h) = (p.grasp(&x, &mut used), p.grasp(&x, &mut p.new_workspace()));
             assert_eq!(g.contacts, h.contacts, "{object} step {step}");
@@ -288,14 +302,16 @@ fn regeneration_redraws_each_penetrating_finger_once_in_finger_order() {
                     }
                 }
             }
-            // Regenerated from scratch and from the evaluation's note alike.
+            // Regenerated from scratch (a fresh workspace detects again) and from what the
+            // evaluation kept alike.
             let mut y = x.clone();
-            let changed = p.regenerate(&mut y, &mut ws, &mut SwarmRng::seed_from_u64(trial));
+            let mut fresh = p.new_workspace();
+            let changed = p.regenerate(&mut y, &mut fresh, &mut SwarmRng::seed_from_u64(trial));
             assert_eq!(changed, bodies.iter().any(|&b| b > 0), "{object} {trial}");
             assert_eq!(y, expected, "{object} {trial}");
-            let (_, note) = p.evaluate_noted(&x, &mut [0.0], &mut ws);
+            p.evaluate(&x, &mut [0.0], &mut ws);
             let mut z = x.clone();
-            p.regenerate_noted(&mut z, note, &mut ws, &mut SwarmRng::seed_from_u64(trial));
+            p.regenerate(&mut z, &mut ws, &mut SwarmRng::seed_from_u64(trial));
             assert_eq!(z, expected, "{object} {trial}");
             regenerated += usize::from(changed);
         }
@@ -310,8 +326,9 @@ fn regeneration_redraws_each_penetrating_finger_once_in_finger_order() {
     );
 }
 
-/// The grasp problem without its notes and its screen: every row is evaluated in full, and
-/// regeneration finds the penetrating fingers again.
+/// The grasp problem without its screen and without what an evaluation keeps for the
+/// regeneration: every row is evaluated in full, and regeneration (in a fresh workspace)
+/// finds the penetrating fingers again.
 struct WithoutNotes(GraspProblem);
 
 impl Problem for WithoutNotes {
@@ -340,7 +357,8 @@ impl Problem for WithoutNotes {
         ws: &mut Self::Workspace,
         rng: &mut graspswarm::mopso::SwarmRng,
     ) -> bool {
-        self.0.regenerate(x, ws, rng)
+        let _ = ws;
+        self.0.regenerate(x, &mut self.0.new_workspace(), rng)
     }
 }
 

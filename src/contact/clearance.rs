@@ -89,12 +89,6 @@ impl Object {
     /// bounding sphere, as [`Object::gap_exceeds`] tests it (the same margin of 1e-12 m):
     /// centred at the centre of mass, of radius the torque scale plus `max_gap` plus the
     /// margin. `None` when that is negative (every geometry would be beyond).
-    ///
-    /// ```
-    /// let sphere = graspswarm::object::Object::builtin("sphere").unwrap();
-    /// assert!(sphere.probe(1e-3).is_some());
-    /// assert!(sphere.probe(-1.0).is_none());
-    /// ```
     pub(crate) fn probe(&self, max_gap: Real) -> Option<Probe> {
         Probe::new(
             self.center_of_mass(),
@@ -550,6 +544,16 @@ mod tests {
     use super::*;
     use std::path::Path;
     use std::sync::Arc;
+
+    #[test]
+    fn the_probe_is_the_bounding_sphere_widened() {
+        let sphere = Object::builtin("sphere").unwrap();
+        assert!(sphere.probe(1e-3).is_some());
+        assert!(sphere.probe(-1.0).is_none());
+        assert!(Probe::new(Vec3::zeros(), 0.03).is_some());
+        assert!(Probe::new(Vec3::zeros(), -1e-3).is_none());
+        assert!(Probe::new(Vec3::new(f64::NAN, 0.0, 0.0), 0.03).is_none());
+    }
 
     /// The 7 cm cube as a closed triangle mesh.
     fn cube_mesh() -> Object {

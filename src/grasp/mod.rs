@@ -247,6 +247,32 @@ pub struct Workspace {
     outcomes: Vec<CloseOutcome>,
     hull: Vec<([Real; 6], Real)>,
     posed: Posed,
+    /// What the last evaluation or screen found for regenerating `noted_x`: its penetrating
+    /// fingers, a bit each with [`NOTE_VALID`] (0: nothing known, detect again).
+    note: u64,
+    /// The decision vector `note` is about.
+    noted_x: Vec<Real>,
+}
+
+impl Workspace {
+    /// Keep what an evaluation or screen of `x` found for its regeneration.
+    fn remember(&mut self, x: &[Real], note: u64) {
+        self.note = note;
+        if note != 0 {
+            self.noted_x.copy_from_slice(x);
+        }
+    }
+
+    /// The note kept for `x`, if it was kept for this very vector.
+    fn note_for(&self, x: &[Real]) -> u64 {
+        let same = self.noted_x.len() == x.len()
+            && (self.noted_x.iter().zip(x)).all(|(a, b)| a.to_bits() == b.to_bits());
+        if same {
+            self.note
+        } else {
+            0
+        }
+    }
 }
 
 /// What the workspace's frames hold in `paper` mode, finger by finger, so that an
@@ -559,75 +585,11 @@ impl GraspProblem {
     }
 }
 
-impl Problem for GraspProblem {
-    type Workspace = Workspace;
-    fn name(&self) -> &str {
-        &self.name
-    }
-    fn num_variables(&self) -> usize {
-        self.hand.dof_count() + self.wrist_vars()
-    }
-    fn num_objectives(&self) -> usize {
-        self.metrics.len()
-    }
-    fn bounds(&self, i: usize) -> (Real, Real) {
-        let n = self.hand.dof_count();
-        if i < n {
-            let d = &self.hand.dofs()[i];
-            return (d.min, d.max);
-        }
-        use std::f64::consts::{FRAC_PI_2, PI};
-        match i - n {
-            0 => (-PI, PI),
-            1 => (-FRAC_PI_2, FRAC_PI_2),
-            2 => (-PI, PI),
-            _ => (-0.02, 0.04),
-        }
-    }
-    fn new_workspace(&self) -> Workspace {
-        Workspace {
-            frames: self.hand.new_frames(),
-            report: ContactReport::default(),
-            closer: Closer::new(&self.hand),
-            dofs: vec![0.0; self.hand.dof_count()],
-            outcomes: vec![CloseOutcome::Fixed; self.hand.fingers().len()],
-            hull: Vec::with_capacity(4 * self.hand.fingers().len()),
-            posed: Posed {
-                valid: false,
-                dofs: vec![0.0; self.hand.dof_count()],
-                wrist: Iso3::identity(),
-                fingers: vec![FingerReport::default(); self.hand.fingers().len()],
-                palm: Vec::new(),
-                palm_touch: Vec::new(),
-                changed: vec![false; self.hand.fingers().len()],
-                far: vec![0; self.hand.fingers().len()],
-                stale: 0,
-            },
-        }
-    }
-    /// `close` mode: the open hand, the pre-shape whose closing the placement was chosen for
-    /// (a grasp that touches with many fingertips); the searched wrist starts it at
-    /// [`WristMode::Free`]'s `start` (by default the object's default approach) with the
-    /// placement's stand-off. Over seeds 1-16 of `plan`'s
-    /// defaults with `--wrist free` this lifts the mean hypervolume (stability 1, mngf
-    /// 10 m|g|) from 2.28 to 2.51 on the sphere, 4.12 to 7.07 on the cube and 4.03 to 5.20 on
-    /// the barrel, and over seeds 1-36 the cube's runs without a feasible grasp from 21 to 4.
-    /// No guesses in `paper` mode: the paper's PSO starts from random positions (Step 1).
-    fn initial_guesses(&self) -> Vec<Vec<Real>> {
-        match (self.settings.contacts, self.settings.wrist) {
-            (ContactMode::Close, WristMode::Fixed { .. }) => vec![self.hand.zero_pose().dofs],
-            (ContactMode::Close, WristMode::Free { .. }) => {
-                let mut x = self.hand.zero_pose().dofs;
-                x.extend(self.free_wrist_start());
-                vec![x]
-            }
-            _ => Vec::new(),
-        }
-    }
-    fn evaluate(&self, x: &[Real], f: &mut [Real], ws: &mut Workspace) -> Real {
-        self.evaluate_noted(x, f, ws).0
-    }
-    fn evaluate_noted(&self, x: &[Real], f: &mut [Real], ws: &mut Workspace) -> (Real, u64) {
+impl GraspProblem {
+    /// [`Problem::evaluate`], also returning what it found for a regeneration of `x` (the
+    /// penetrating fingers, a bit each with [`NOTE_VALID`]; 0 when none is known: a clamped
+    /// `x`, whose regeneration poses `x` as it is, or `close` mode).
+    fn evaluate_with_note(&self, x: &[Real], f: &mut [Real], ws: &mut Workspace) -> (Real, u64) {
         let clamped = self
             .hand
             .clamp_dofs_into(&x[..self.hand.dof_count()], &mut ws.dofs);
@@ -699,20 +661,95 @@ impl Problem for GraspProblem {
         }
         (violation, note)
     }
-    /// `paper` mode: pose `x` and detect its contacts; when a finger with variables
-    /// penetrates, the note [`Problem::evaluate_noted`] gives (the regeneration redraws that
-    /// finger, so its metrics and violation are not computed). Most evaluations of the
+}
+
+impl Problem for GraspProblem {
+    type Workspace = Workspace;
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn num_variables(&self) -> usize {
+        self.hand.dof_count() + self.wrist_vars()
+    }
+    fn num_objectives(&self) -> usize {
+        self.metrics.len()
+    }
+    fn bounds(&self, i: usize) -> (Real, Real) {
+        let n = self.hand.dof_count();
+        if i < n {
+            let d = &self.hand.dofs()[i];
+            return (d.min, d.max);
+        }
+        use std::f64::consts::{FRAC_PI_2, PI};
+        match i - n {
+            0 => (-PI, PI),
+            1 => (-FRAC_PI_2, FRAC_PI_2),
+            2 => (-PI, PI),
+            _ => (-0.02, 0.04),
+        }
+    }
+    fn new_workspace(&self) -> Workspace {
+        Workspace {
+            frames: self.hand.new_frames(),
+            report: ContactReport::default(),
+            closer: Closer::new(&self.hand),
+            dofs: vec![0.0; self.hand.dof_count()],
+            outcomes: vec![CloseOutcome::Fixed; self.hand.fingers().len()],
+            hull: Vec::with_capacity(4 * self.hand.fingers().len()),
+            note: 0,
+            noted_x: vec![0.0; self.num_variables()],
+            posed: Posed {
+                valid: false,
+                dofs: vec![0.0; self.hand.dof_count()],
+                wrist: Iso3::identity(),
+                fingers: vec![FingerReport::default(); self.hand.fingers().len()],
+                palm: Vec::new(),
+                palm_touch: Vec::new(),
+                changed: vec![false; self.hand.fingers().len()],
+                far: vec![0; self.hand.fingers().len()],
+                stale: 0,
+            },
+        }
+    }
+    /// `close` mode: the open hand, the pre-shape whose closing the placement was chosen for
+    /// (a grasp that touches with many fingertips); the searched wrist starts it at
+    /// [`WristMode::Free`]'s `start` (by default the object's default approach) with the
+    /// placement's stand-off. Over seeds 1-16 of `plan`'s
+    /// defaults with `--wrist free` this lifts the mean hypervolume (stability 1, mngf
+    /// 10 m|g|) from 2.28 to 2.51 on the sphere, 4.12 to 7.07 on the cube and 4.03 to 5.20 on
+    /// the barrel, and over seeds 1-36 the cube's runs without a feasible grasp from 21 to 4.
+    /// No guesses in `paper` mode: the paper's PSO starts from random positions (Step 1).
+    fn initial_guesses(&self) -> Vec<Vec<Real>> {
+        match (self.settings.contacts, self.settings.wrist) {
+            (ContactMode::Close, WristMode::Fixed { .. }) => vec![self.hand.zero_pose().dofs],
+            (ContactMode::Close, WristMode::Free { .. }) => {
+                let mut x = self.hand.zero_pose().dofs;
+                x.extend(self.free_wrist_start());
+                vec![x]
+            }
+            _ => Vec::new(),
+        }
+    }
+    fn evaluate(&self, x: &[Real], f: &mut [Real], ws: &mut Workspace) -> Real {
+        let (violation, note) = self.evaluate_with_note(x, f, ws);
+        ws.remember(x, note);
+        violation
+    }
+    /// `paper` mode: pose `x` and detect its contacts; true when a finger with variables
+    /// penetrates (the regeneration redraws that finger, so its metrics and violation are not
+    /// computed), with the penetrating fingers kept for the regeneration. Most evaluations of the
     /// paper's PSO end that way (84% on the sphere).
-    fn screen(&self, x: &[Real], ws: &mut Workspace) -> Option<u64> {
+    fn screen(&self, x: &[Real], ws: &mut Workspace) -> bool {
+        ws.note = 0;
         if self.settings.contacts != ContactMode::Paper {
-            return None;
+            return false;
         }
         // A clamped `x` gets no note (its regeneration poses `x` as it is).
         if self
             .hand
             .clamp_dofs_into(&x[..self.hand.dof_count()], &mut ws.dofs)
         {
-            return None;
+            return false;
         }
         let wrist = self.decode_wrist(x);
         // A finger that will be redrawn needs no more detection than its first penetration.
@@ -723,11 +760,18 @@ impl Problem for GraspProblem {
             hit.map(|h| h.link)
         });
         let note = penetration_note(penetrating.flatten());
-        (note & self.redrawable != 0).then_some(note)
+        let doomed = note & self.redrawable != 0;
+        ws.remember(x, if doomed { note } else { 0 });
+        doomed
     }
     fn regenerate(&self, x: &mut [Real], ws: &mut Workspace, rng: &mut SwarmRng) -> bool {
         if self.settings.contacts != ContactMode::Paper {
             return false;
+        }
+        // What the evaluation or screen of this `x` just found, where it was kept.
+        let note = ws.note_for(x);
+        if note & NOTE_VALID != 0 {
+            return self.redraw_fingers(note, x, rng);
         }
         // Redraw the variables of every finger that penetrates, as the paper's Step 1 does.
         let n = self.hand.dof_count();
@@ -751,18 +795,6 @@ impl Problem for GraspProblem {
             .iter()
             .fold(false, |c, &f| self.redraw_finger(f, x, rng) | c)
     }
-    fn regenerate_noted(
-        &self,
-        x: &mut [Real],
-        note: u64,
-        ws: &mut Workspace,
-        rng: &mut SwarmRng,
-    ) -> bool {
-        if self.settings.contacts != ContactMode::Paper || note & NOTE_VALID == 0 {
-            return self.regenerate(x, ws, rng);
-        }
-        self.redraw_fingers(note, x, rng)
-    }
 }
 
 /// The objective value of an infeasible grasp whose metric has no value (too few contacts,
@@ -774,7 +806,8 @@ pub const UNDEFINED: Real = 1e3;
 /// objectives and the grading together.
 pub const LINK_CONTACT: Real = 1e-3;
 
-/// Set in a note of [`GraspProblem::evaluate_noted`] that lists the penetrating fingers.
+/// Set in a note (what an evaluation found for a regeneration) that lists the penetrating
+/// fingers.
 const NOTE_VALID: u64 = 1 << 63;
 /// Fingers a note can list: bit `f` for finger `f`.
 const NOTE_FINGERS: usize = 63;
@@ -862,7 +895,7 @@ fn sum_by_selection(gaps: &[Real], tol: Real, k: usize) -> Real {
 }
 
 /// The fingers of the penetrating links (the palm names none), as a note for
-/// [`GraspProblem::regenerate_noted`]: a bit per finger; 0 (no note) when a finger's index
+/// [`Problem::regenerate`]: a bit per finger; 0 (no note) when a finger's index
 /// does not fit.
 fn penetration_note(penetrating: impl Iterator<Item = crate::contact::LinkId>) -> u64 {
     let mut note = NOTE_VALID;

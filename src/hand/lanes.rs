@@ -382,13 +382,6 @@ pub(crate) struct Probe {
 
 impl Probe {
     /// A probe; `None` unless the centre is finite and the radius finite and at least 0.
-    ///
-    /// ```
-    /// use graspswarm::hand::Probe;
-    /// use graspswarm::math::Vec3;
-    /// assert!(Probe::new(Vec3::zeros(), 0.03).is_some());
-    /// assert!(Probe::new(Vec3::zeros(), -1e-3).is_none());
-    /// ```
     pub(crate) fn new(center: Vec3, radius: Real) -> Option<Probe> {
         (center.iter().all(|c| c.is_finite()) && radius.is_finite() && radius >= 0.0)
             .then_some(Probe { center, radius })

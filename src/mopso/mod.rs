@@ -33,9 +33,7 @@ pub use algorithms::{
 pub use archive::{crowding_distance, CrowdingArchive, EpsilonArchive, GridArchive};
 pub use driver::{Driver, HistoryEntry, Observer, RunResult, Termination};
 pub use named::{run_named, Method, ALGORITHMS};
-pub use problem::{
-    evaluate_batch, evaluate_batch_noted, evaluate_batch_regenerating, sample_around, Problem,
-};
+pub use problem::{evaluate_batch, evaluate_batch_regenerating, sample_around, Problem};
 pub use solution::{dominance, pareto, pareto_ranks, Dominance, Solution};
 
 pub use crate::math::SwarmRng;

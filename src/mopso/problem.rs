@@ -45,6 +45,10 @@ pub trait Problem: Sync {
     fn evaluate(&self, x: &[Real], f: &mut [Real], ws: &mut Self::Workspace) -> Real;
     /// Replace an infeasible decision vector by a new one (the paper's PSO regenerates a
     /// finger that collides). Return true when `x` was changed. The default does nothing.
+    ///
+    /// The engine calls it right after [`Problem::evaluate`] or [`Problem::screen`] of the
+    /// same `x` in the same workspace, so a problem may reuse what that call left in the
+    /// workspace (which fingers collide); results must not depend on whether it does.
     fn regenerate(
         &self,
         _x: &mut [Real],
@@ -59,35 +63,13 @@ pub trait Problem: Sync {
     fn initial_guesses(&self) -> Vec<Vec<Real>> {
         Vec::new()
     }
-    /// [`Problem::evaluate`], also returning a note about `x` for
-    /// [`Problem::regenerate_noted`] (opaque to the engine; 0 means none), so that what the
-    /// evaluation found need not be computed again. The default notes nothing.
-    fn evaluate_noted(&self, x: &[Real], f: &mut [Real], ws: &mut Self::Workspace) -> (Real, u64) {
-        (self.evaluate(x, f, ws), 0)
-    }
-    /// Screen `x` before evaluating it where a regeneration may follow: the note
-    /// [`Problem::evaluate_noted`] would return for `x`, found without computing the
-    /// objectives, when part of an evaluation shows that `x` is infeasible and that
-    /// [`Problem::regenerate_noted`] with that note changes it (so the objectives would be
-    /// thrown away). `None` when the problem cannot tell that cheaply; the default. The
-    /// workspace may keep what the screen found for the evaluation or regeneration after it;
-    /// results must not depend on whether a problem screens.
-    fn screen(&self, _x: &[Real], _ws: &mut Self::Workspace) -> Option<u64> {
-        None
-    }
-    /// [`Problem::regenerate`] given the note [`Problem::evaluate_noted`] returned for `x`
-    /// (in the same workspace, just before, so a problem may keep in it what the evaluation
-    /// found; results must not depend on whether it does). It
-    /// must change `x` and draw from `rng` exactly as `regenerate` would, so results do not
-    /// depend on whether a note was used. The default ignores the note.
-    fn regenerate_noted(
-        &self,
-        x: &mut [Real],
-        _note: u64,
-        ws: &mut Self::Workspace,
-        rng: &mut super::SwarmRng,
-    ) -> bool {
-        self.regenerate(x, ws, rng)
+    /// Screen `x` before evaluating it where a regeneration may follow: true when part of an
+    /// evaluation already shows that `x` is infeasible and that [`Problem::regenerate`]
+    /// changes it (so its objectives would be thrown away); the engine then regenerates `x`
+    /// without evaluating it. False when the problem cannot tell that cheaply; the default.
+    /// Results must not depend on whether a problem screens.
+    fn screen(&self, _x: &[Real], _ws: &mut Self::Workspace) -> bool {
+        false
     }
 }
 
@@ -139,57 +121,37 @@ pub fn evaluate_batch<P: Problem>(
     cv: &mut [Real],
     threads: usize,
 ) {
-    let mut notes = vec![0; cv.len()];
-    evaluate_batch_noted(problem, x, f, cv, &mut notes, threads);
-}
-
-/// [`evaluate_batch`], also keeping each row's note ([`Problem::evaluate_noted`]).
-pub fn evaluate_batch_noted<P: Problem>(
-    problem: &P,
-    x: &[Real],
-    f: &mut [Real],
-    cv: &mut [Real],
-    notes: &mut [u64],
-    threads: usize,
-) {
     use rayon::prelude::*;
     let n = problem.num_variables();
     let m = problem.num_objectives();
     let rows = cv.len();
-    let run = |x: &[Real], f: &mut [Real], cv: &mut [Real], notes: &mut [u64]| {
+    let run = |x: &[Real], f: &mut [Real], cv: &mut [Real]| {
         let mut ws = problem.new_workspace();
-        for (i, (c, note)) in cv.iter_mut().zip(notes.iter_mut()).enumerate() {
-            (*c, *note) =
-                problem.evaluate_noted(&x[i * n..(i + 1) * n], &mut f[i * m..(i + 1) * m], &mut ws);
+        for (i, c) in cv.iter_mut().enumerate() {
+            *c = problem.evaluate(&x[i * n..(i + 1) * n], &mut f[i * m..(i + 1) * m], &mut ws);
         }
     };
     if threads <= 1 || rows < 2 {
-        run(x, f, cv, notes);
+        run(x, f, cv);
         return;
     }
-    // One workspace per chunk, a chunk per thread (and a few more for balance).
     let chunk = rows.div_ceil(threads * 4).max(1);
     f.par_chunks_mut(chunk * m)
         .zip(cv.par_chunks_mut(chunk))
-        .zip(notes.par_chunks_mut(chunk))
         .zip(x.par_chunks(chunk * n))
-        .for_each(|(((fc, cc), nc), xc)| run(xc, fc, cc, nc));
+        .for_each(|((fc, cc), xc)| run(xc, fc, cc));
 }
 
-/// [`evaluate_batch_noted`] with the paper PSO's Step 5 for every row: while a row is
-/// infeasible (at most `attempts` times), [`Problem::regenerate_noted`] redraws it from its own
-/// generator (seeded by `seeds[row]`) and it is evaluated again, in the workspace of its first
+/// [`evaluate_batch`] with the paper PSO's Step 5 for every row: while a row is infeasible
+/// (at most `attempts` times), [`Problem::regenerate`] redraws it from its own generator
+/// (seeded by `seeds[row]`) and it is evaluated again, in the workspace of its first
 /// evaluation. A row [`Problem::screen`] shows will be regenerated is regenerated without
 /// being evaluated in full first (with the same draws and result as after a full evaluation;
 /// still counted as an evaluation). Rows stay independent, so the result does not depend on
 /// the number of threads. Returns the number of extra evaluations.
-#[allow(clippy::too_many_arguments)]
 pub fn evaluate_batch_regenerating<P: Problem>(
     problem: &P,
-    x: &mut [Real],
-    f: &mut [Real],
-    cv: &mut [Real],
-    notes: &mut [u64],
+    (x, f, cv): (&mut [Real], &mut [Real], &mut [Real]),
     seeds: &[u64],
     attempts: usize,
     threads: usize,
@@ -199,32 +161,26 @@ pub fn evaluate_batch_regenerating<P: Problem>(
     let n = problem.num_variables();
     let m = problem.num_objectives();
     let rows = cv.len();
-    let run = |x: &mut [Real],
-               f: &mut [Real],
-               cv: &mut [Real],
-               notes: &mut [u64],
-               seeds: &[u64]| {
+    let run = |x: &mut [Real], f: &mut [Real], cv: &mut [Real], seeds: &[u64]| {
         let mut ws = problem.new_workspace();
         let mut extra = 0;
-        for (i, ((c, note), seed)) in cv.iter_mut().zip(notes.iter_mut()).zip(seeds).enumerate() {
+        for (i, (c, seed)) in cv.iter_mut().zip(seeds).enumerate() {
             let (xi, fi) = (&mut x[i * n..(i + 1) * n], &mut f[i * m..(i + 1) * m]);
             let mut rng = super::SwarmRng::seed_from_u64(*seed);
             let mut left = attempts;
             loop {
                 // A row the problem can tell will be regenerated is not evaluated in
                 // full first (the same draws, the same result).
-                if left > 0 {
-                    if let Some(seen) = problem.screen(xi, &mut ws) {
-                        if problem.regenerate_noted(xi, seen, &mut ws, &mut rng) {
-                            left -= 1;
-                            extra += 1;
-                            continue;
-                        }
-                    }
-                }
-                (*c, *note) = problem.evaluate_noted(xi, fi, &mut ws);
-                if left == 0 || *c <= 0.0 || !problem.regenerate_noted(xi, *note, &mut ws, &mut rng)
+                if left > 0
+                    && problem.screen(xi, &mut ws)
+                    && problem.regenerate(xi, &mut ws, &mut rng)
                 {
+                    left -= 1;
+                    extra += 1;
+                    continue;
+                }
+                *c = problem.evaluate(xi, fi, &mut ws);
+                if left == 0 || *c <= 0.0 || !problem.regenerate(xi, &mut ws, &mut rng) {
                     break;
                 }
                 left -= 1;
@@ -234,14 +190,13 @@ pub fn evaluate_batch_regenerating<P: Problem>(
         extra
     };
     if threads <= 1 || rows < 2 {
-        return run(x, f, cv, notes, seeds);
+        return run(x, f, cv, seeds);
     }
     let chunk = rows.div_ceil(threads * 4).max(1);
     f.par_chunks_mut(chunk * m)
         .zip(cv.par_chunks_mut(chunk))
-        .zip(notes.par_chunks_mut(chunk))
         .zip(x.par_chunks_mut(chunk * n))
         .zip(seeds.par_chunks(chunk))
-        .map(|((((fc, cc), nc), xc), sc)| run(xc, fc, cc, nc, sc))
+        .map(|(((fc, cc), xc), sc)| run(xc, fc, cc, sc))
         .sum()
 }

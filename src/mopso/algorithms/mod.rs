@@ -12,7 +12,7 @@ pub use pso::{Pso, PsoForm, PsoParams, PsoState};
 pub use smpso::{Constriction, Smpso, SmpsoParams, SmpsoState};
 
 use super::solution::{dominance, Dominance, Solution};
-use super::{evaluate_batch_noted, Problem, SwarmRng};
+use super::{evaluate_batch, Problem, SwarmRng};
 use crate::math::Real;
 use rand::RngExt;
 use serde::de::DeserializeOwned;
@@ -78,10 +78,6 @@ pub struct Swarm {
     pub best_f: Vec<Real>,
     /// Personal best violations.
     pub best_cv: Vec<Real>,
-    /// The problem's note on each particle's last evaluation ([`Problem::evaluate_noted`]);
-    /// rebuilt by every evaluation, so not saved.
-    #[serde(skip)]
-    pub notes: Vec<u64>,
 }
 
 impl Swarm {
@@ -120,7 +116,6 @@ impl Swarm {
             cv: vec![0.0; size],
             best_f: vec![0.0; size * m],
             best_cv: vec![0.0; size],
-            notes: vec![0; size],
         }
     }
     /// The usual start: a generator seeded with `seed`, a uniform random swarm of `size`,
@@ -140,15 +135,7 @@ impl Swarm {
     }
     /// Evaluate every particle.
     pub fn evaluate<P: Problem>(&mut self, problem: &P, threads: usize) {
-        self.notes.resize(self.size, 0);
-        evaluate_batch_noted(
-            problem,
-            &self.x,
-            &mut self.f,
-            &mut self.cv,
-            &mut self.notes,
-            threads,
-        );
+        evaluate_batch(problem, &self.x, &mut self.f, &mut self.cv, threads);
     }
     /// Evaluate every particle, regenerating an infeasible one and evaluating it again (at
     /// most `attempts` times) from its own generator, seeded from `rng` in particle order
@@ -161,18 +148,9 @@ impl Swarm {
         threads: usize,
     ) -> usize {
         use rand::RngExt;
-        self.notes.resize(self.size, 0);
         let seeds: Vec<u64> = (0..self.size).map(|_| rng.random()).collect();
-        super::evaluate_batch_regenerating(
-            problem,
-            &mut self.x,
-            &mut self.f,
-            &mut self.cv,
-            &mut self.notes,
-            &seeds,
-            attempts,
-            threads,
-        )
+        let rows = (&mut self.x[..], &mut self.f[..], &mut self.cv[..]);
+        super::evaluate_batch_regenerating(problem, rows, &seeds, attempts, threads)
     }
     /// Set every personal best to the current position.
     pub fn init_memory(&mut self) {
