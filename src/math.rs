@@ -185,100 +185,16 @@ where
     (rounded, s, c)
 }
 
-/// `atan(x)` for finite `x`: fdlibm's `s_atan.c` (its argument reduction to `|x| < 7/16`
-/// about `atan` of 0.5, 1 and 1.5 and its degree-11 odd minimax polynomial; errors below one
-/// ulp), without libm.
-#[allow(clippy::excessive_precision)] // fdlibm's coefficients as it prints them
-fn atan_fdlibm(x: Real) -> Real {
-    const ATANHI: [Real; 4] = [
-        4.636_476_090_008_060_935_15e-01,
-        std::f64::consts::FRAC_PI_4, // fdlibm's 7.85398163397448278999e-01
-        9.827_937_232_473_290_540_82e-01,
-        std::f64::consts::FRAC_PI_2, // fdlibm's 1.57079632679489655800e+00
-    ];
-    const ATANLO: [Real; 4] = [
-        2.269_877_745_296_168_709_24e-17,
-        3.061_616_997_868_383_017_93e-17,
-        1.390_331_103_123_099_845_16e-17,
-        6.123_233_995_736_766_035_87e-17,
-    ];
-    const AT: [Real; 11] = [
-        3.333_333_333_333_293_180_27e-01,
-        -1.999_999_999_987_648_324_76e-01,
-        1.428_571_427_250_346_637_11e-01,
-        -1.111_111_040_546_235_578_80e-01,
-        9.090_887_133_436_506_561_96e-02,
-        -7.691_876_205_044_829_994_95e-02,
-        6.661_073_137_387_531_206_69e-02,
-        -5.833_570_133_790_573_486_45e-02,
-        4.976_877_994_615_932_360_17e-02,
-        -3.653_157_274_421_691_552_70e-02,
-        1.628_582_011_536_578_236_23e-02,
-    ];
-    let ax = x.abs();
-    if ax >= 7.378_697_629_483_820_646_4e19 {
-        // |x| >= 2^66.
-        return (ATANHI[3] + ATANLO[3]).copysign(x);
-    }
-    let (id, t) = if ax < 0.4375 {
-        if ax < 7.450_580_596_923_828_125e-9 {
-            return x; // |x| < 2^-27
-        }
-        (None, x)
-    } else if ax < 0.6875 {
-        (Some(0), (2.0 * ax - 1.0) / (2.0 + ax))
-    } else if ax < 1.1875 {
-        (Some(1), (ax - 1.0) / (ax + 1.0))
-    } else if ax < 2.4375 {
-        (Some(2), (ax - 1.5) / (1.0 + 1.5 * ax))
-    } else {
-        (Some(3), -1.0 / ax)
-    };
-    let z = t * t;
-    let w = z * z;
-    let s1 = z * (AT[0] + w * (AT[2] + w * (AT[4] + w * (AT[6] + w * (AT[8] + w * AT[10])))));
-    let s2 = w * (AT[1] + w * (AT[3] + w * (AT[5] + w * (AT[7] + w * AT[9]))));
-    match id {
-        None => t - t * (s1 + s2),
-        Some(i) => {
-            let r = ATANHI[i] - ((t * (s1 + s2) - ATANLO[i]) - t);
-            r.copysign(x)
-        }
-    }
-}
-
-/// `atan2(y, x)` without libm: fdlibm's `e_atan2.c` over its `s_atan.c` (errors below one
-/// ulp and the same bits on every platform); zeros and non-finite arguments go to the
-/// standard library.
+/// `atan2(y, x)`, the same bits on every platform: the `libm` crate's (musl's port of
+/// fdlibm's `e_atan2.c`), not the system library's.
 ///
 /// ```
 /// let a = graspswarm::math::atan2(1.0, -1.0);
 /// assert!((a - 0.75 * std::f64::consts::PI).abs() < 4.5e-16);
 /// ```
 #[inline]
-#[allow(clippy::excessive_precision)] // fdlibm's constants as it prints them
 pub fn atan2(y: Real, x: Real) -> Real {
-    const PI: Real = std::f64::consts::PI; // fdlibm's 3.1415926535897931160e+00
-    const PI_LO: Real = 1.224_646_799_147_353_177_2e-16;
-    const PI_O_2: Real = std::f64::consts::FRAC_PI_2;
-    if x == 0.0 || y == 0.0 || !x.is_finite() || !y.is_finite() {
-        return y.atan2(x);
-    }
-    // |y / x| beyond 2^60 either way (fdlibm compares exponents; the ratio says the same).
-    let q = (y / x).abs();
-    let z = if q > 1.152_921_504_606_846_976e18 {
-        PI_O_2 + 0.5 * PI_LO
-    } else if x < 0.0 && q < 8.673_617_379_884_035_472e-19 {
-        0.0
-    } else {
-        atan_fdlibm(q)
-    };
-    match (y < 0.0, x < 0.0) {
-        (false, false) => z,
-        (true, false) => -z,
-        (false, true) => PI - (z - PI_LO),
-        (true, true) => (z - PI_LO) - PI,
-    }
+    libm::atan2(y, x)
 }
 
 /// Distance from `p` to segment `ab`, and the parameter of the closest point.
