@@ -78,31 +78,28 @@ impl Table {
         self.columns.iter().position(|c| c == name)
     }
 
-    /// Render as CSV (RFC 4180 quoting).
+    /// Render as CSV (RFC 4180 quoting, by the `csv` crate).
+    ///
+    /// ```
+    /// use graspswarm::db::{Cell, Table};
+    /// let t = Table {
+    ///     columns: vec!["name".into(), "value".into()],
+    ///     rows: vec![
+    ///         vec![Cell::Text("a, \"b\"".into()), Cell::Real(0.5)],
+    ///         vec![Cell::Text("two\nlines".into()), Cell::Null],
+    ///     ],
+    /// };
+    /// assert_eq!(t.to_csv(), "name,value\n\"a, \"\"b\"\"\",0.5\n\"two\nlines\",\n");
+    /// ```
     pub fn to_csv(&self) -> String {
-        fn field(s: &str) -> String {
-            if s.contains([',', '"', '\n', '\r']) {
-                format!("\"{}\"", s.replace('"', "\"\""))
-            } else {
-                s.to_string()
-            }
-        }
-        let mut out = String::with_capacity(64 * (self.rows.len() + 1));
-        out.push_str(
-            &self
-                .columns
-                .iter()
-                .map(|c| field(c))
-                .collect::<Vec<_>>()
-                .join(","),
-        );
-        out.push('\n');
+        let mut w = csv::Writer::from_writer(Vec::with_capacity(64 * (self.rows.len() + 1)));
+        // Writing into memory cannot fail, and the cells are UTF-8 text.
+        let _ = w.write_record(&self.columns);
         for r in &self.rows {
-            let line: Vec<String> = r.iter().map(|c| field(&c.text())).collect();
-            out.push_str(&line.join(","));
-            out.push('\n');
+            let _ = w.write_record(r.iter().map(Cell::text));
         }
-        out
+        let bytes = w.into_inner().unwrap_or_default();
+        String::from_utf8(bytes).unwrap_or_default()
     }
 
     /// Render as a JSON array of objects.
