@@ -8,7 +8,11 @@ const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 #[test]
 fn the_readme_shows_the_quickstart_example_and_is_short() {
     let readme = std::fs::read_to_string(format!("{ROOT}/README.md")).unwrap();
-    assert!(readme.lines().count() <= 250, "{} lines", readme.lines().count());
+    assert!(
+        readme.lines().count() <= 250,
+        "{} lines",
+        readme.lines().count()
+    );
     let start = readme.find("```rust\n").expect("a Rust example") + "```rust\n".len();
     let end = start + readme[start..].find("```").unwrap();
     let example = std::fs::read_to_string(format!("{ROOT}/examples/quickstart.rs")).unwrap();
