@@ -44,21 +44,11 @@ impl FrontSeries {
         cv: &[f64],
         signs: &[f64],
     ) -> Self {
-        let (mut front, mut dominated) = (Vec::new(), Vec::new());
-        for ((f, r), c) in points.iter().zip(ranks).zip(cv) {
-            let natural: Option<Vec<f64>> =
-                f.iter().zip(signs).map(|(v, s)| v.map(|v| v * s)).collect();
-            match natural {
-                Some(p) if *r == 0 && *c <= 0.0 => front.push(p),
-                Some(p) => dominated.push(p),
-                None => {}
-            }
-        }
-        FrontSeries {
-            name,
-            front,
-            dominated,
-        }
+        let members = (points.iter().zip(ranks).zip(cv)).map(|((f, r), c)| {
+            let natural = f.iter().zip(signs).map(|(v, s)| v.map(|v| v * s)).collect();
+            (natural, *r == 0 && *c <= 0.0)
+        });
+        FrontSeries::split(name, members)
     }
 
     /// The points of stored grasp records (one run's archive, as [`crate::db`] or
@@ -84,11 +74,20 @@ impl FrontSeries {
     /// assert_eq!((s.front, s.dominated), (vec![vec![0.1, 2.0]], vec![vec![0.3, 3.0]]));
     /// ```
     pub fn from_records(name: String, records: &[GraspRecord], objectives: &[&str]) -> Self {
+        let members = records.iter().map(|g| {
+            let values = objectives.iter().map(|o| g.metric(o)).collect();
+            (values, g.feasible && g.pareto_rank == 0)
+        });
+        FrontSeries::split(name, members)
+    }
+
+    /// Members (their points, `None` without a value to draw, and whether each is on the
+    /// front) into the series' two lists.
+    fn split(name: String, members: impl Iterator<Item = (Option<Vec<f64>>, bool)>) -> Self {
         let (mut front, mut dominated) = (Vec::new(), Vec::new());
-        for g in records {
-            let values: Option<Vec<f64>> = objectives.iter().map(|o| g.metric(o)).collect();
-            match values {
-                Some(p) if g.feasible && g.pareto_rank == 0 => front.push(p),
+        for (point, on_front) in members {
+            match point {
+                Some(p) if on_front => front.push(p),
                 Some(p) => dominated.push(p),
                 None => {}
             }
