@@ -84,6 +84,18 @@ pub(crate) enum Simd {
 /// ```
 pub const PORTABLE_ENV: &str = "GRASPSWARM_PORTABLE";
 
+/// For a test that checks a SIMD kernel against its portable path: true (with a line on
+/// stderr saying the check was skipped and why) when this process runs no SIMD kernel, so the
+/// comparison would compare the portable path with itself.
+#[cfg(test)]
+pub(crate) fn skip_without_simd(test: &str) -> bool {
+    let none = simd() == Simd::None;
+    if none {
+        eprintln!("{test}: skipped, this processor has no AVX2 (or GRASPSWARM_PORTABLE is set)");
+    }
+    none
+}
+
 /// The [`Simd`] level of this process (decided once).
 #[inline]
 pub(crate) fn simd() -> Simd {

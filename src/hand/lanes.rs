@@ -977,6 +977,9 @@ mod tests {
     /// human hand and one with five joints a finger (a block and one more).
     #[test]
     fn one_finger_kernel_gives_the_portable_bits() {
+        if crate::math::skip_without_simd("one_finger_kernel_gives_the_portable_bits") {
+            return;
+        }
         #[cfg(target_arch = "x86_64")]
         if has_avx2() {
             let human = human_hand();
