@@ -237,8 +237,8 @@ fn bad_plot_requests_fail_cleanly() {
     std::fs::remove_dir_all(&d).unwrap();
 }
 
-/// Without a run, `plot front` draws the latest done run (the same picture as `--run` of it)
-/// and `db show` the best grasp of that run: no grasp it stored has a smaller violation, or
+/// Without a run, `plot front` and `plot snapshots` draw the latest done run (the same picture
+/// as `--run` of it), and `db show` and `plot grasp` the best grasp of that run: no grasp it stored has a smaller violation, or
 /// the same violation and a smaller first objective.
 #[test]
 fn the_latest_run_is_the_default() {
@@ -281,5 +281,19 @@ fn the_latest_run_is_the_default() {
             key(g)
         );
     }
+    // `plot grasp` draws that grasp, `plot snapshots` that run.
+    let id = id.to_string();
+    let pictures = |kind: &str, chosen: &[&str], extra: &[&str]| {
+        let (a, b) = (
+            d.join(format!("{kind}-a.png")),
+            d.join(format!("{kind}-b.png")),
+        );
+        let base = ["plot", kind, "--db", s];
+        run(&[&base[..], &["-o", a.to_str().unwrap()], chosen, extra].concat());
+        run(&[&base[..], &["-o", b.to_str().unwrap()], extra].concat());
+        assert_eq!(png(&a), png(&b), "{kind}");
+    };
+    pictures("grasp", &["--grasp", &id], &[]);
+    pictures("snapshots", &["--run", "5"], &["--iterations", "1,5,10"]);
     std::fs::remove_dir_all(&d).unwrap();
 }

@@ -2,7 +2,7 @@
 
 use anyhow::{bail, Context as _, Result};
 use clap::Subcommand;
-use graspswarm::db::{Cell, Database, GraspQuery, Table};
+use graspswarm::db::{Cell, Database, GraspQuery, GraspRecord, RunSummary, Table};
 use std::path::PathBuf;
 
 #[derive(Subcommand, Debug)]
@@ -169,19 +169,7 @@ pub fn run(cmd: DbCommand) -> Result<()> {
             let db = Database::open_read_only(&file)?;
             let g = match grasp {
                 Some(id) => db.grasp(id)?,
-                None => {
-                    let Some(run) = db.latest_run()? else {
-                        bail!("{}: no done run to show a grasp of", file.display());
-                    };
-                    let Some(g) = db.best_grasp_of_run(run.id)? else {
-                        bail!(
-                            "{}: the latest run ({}) stored no grasp of its own; give a grasp id",
-                            file.display(),
-                            run.id
-                        );
-                    };
-                    g
-                }
+                None => best_of_latest_run(&db, &file)?,
             };
             let grasp = g.id.unwrap_or_default();
             let run = db.run(g.run.unwrap_or_default())?;
@@ -322,4 +310,22 @@ pub fn run(cmd: DbCommand) -> Result<()> {
             super::emit(&out)
         }
     }
+}
+
+/// The latest done run of a database, for a command given no run.
+pub(crate) fn latest_run(db: &Database, file: &std::path::Path) -> Result<RunSummary> {
+    db.latest_run()?
+        .with_context(|| format!("{}: no done run", file.display()))
+}
+
+/// The best grasp of the latest done run, for a command given no grasp.
+pub(crate) fn best_of_latest_run(db: &Database, file: &std::path::Path) -> Result<GraspRecord> {
+    let run = latest_run(db, file)?;
+    db.best_grasp_of_run(run.id)?.with_context(|| {
+        format!(
+            "{}: the latest run ({}) stored no grasp of its own; give a grasp id",
+            file.display(),
+            run.id
+        )
+    })
 }

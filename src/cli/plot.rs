@@ -74,9 +74,9 @@ pub enum PlotCommand {
         /// Database file.
         #[arg(long)]
         db: PathBuf,
-        /// Grasp id.
+        /// Grasp id (default: the best grasp of the latest done run).
         #[arg(long)]
-        grasp: i64,
+        grasp: Option<i64>,
         /// Views: front, side, top, iso, or 3d:AZIMUTH:ELEVATION in degrees (comma-separated).
         #[arg(long, default_value = "front,side,top")]
         views: String,
@@ -88,9 +88,9 @@ pub enum PlotCommand {
         /// Database file.
         #[arg(long)]
         db: PathBuf,
-        /// Run id.
+        /// Run id (default: the latest done run).
         #[arg(long)]
-        run: i64,
+        run: Option<i64>,
         /// Iterations.
         #[arg(long, default_value = "5,20,35,50")]
         iterations: String,
@@ -299,10 +299,7 @@ pub fn run(cmd: PlotCommand) -> Result<()> {
                         .filter(|r| &r.object == o && r.status == "done")
                         .filter(|r| algorithm.as_ref().is_none_or(|a| &r.algorithm == a))
                         .collect(),
-                    (None, None) => match db.latest_run()? {
-                        Some(r) => vec![r],
-                        None => bail!("{}: no done run to draw", db_path.display()),
-                    },
+                    (None, None) => vec![super::db::latest_run(&db, &db_path)?],
                 };
                 if runs.is_empty() {
                     bail!("no done run on object '{}'", object.unwrap_or_default());
@@ -422,9 +419,13 @@ pub fn run(cmd: PlotCommand) -> Result<()> {
                     })
                 })
                 .collect::<Result<_>>()?;
-            let db = Database::open_read_only(&db)?;
-            let g = db.grasp(grasp)?;
-            let run = g.run.unwrap_or_default();
+            let db_file = db;
+            let db = Database::open_read_only(&db_file)?;
+            let g = match grasp {
+                Some(id) => db.grasp(id)?,
+                None => super::db::best_of_latest_run(&db, &db_file)?,
+            };
+            let (grasp, run) = (g.id.unwrap_or_default(), g.run.unwrap_or_default());
             let hand = rebuild_hand(&db, run)?;
             let object = rebuild_object(&db, run);
             let names = ["stability", "mngf", "epsilon-l1", "force-closure"];
@@ -462,8 +463,13 @@ pub fn run(cmd: PlotCommand) -> Result<()> {
                         .with_context(|| format!("--iterations: '{s}' is not a number"))
                 })
                 .collect::<Result<_>>()?;
-            let db = Database::open_read_only(&db)?;
-            let info = db.run(run)?;
+            let db_file = db;
+            let db = Database::open_read_only(&db_file)?;
+            let info = match run {
+                Some(r) => db.run(r)?,
+                None => super::db::latest_run(&db, &db_file)?,
+            };
+            let run = info.id;
             let hand = rebuild_hand(&db, run)?;
             let object = rebuild_object(&db, run);
             let history = db.history(run)?;
