@@ -12,8 +12,8 @@
 //! ```
 
 use super::{
-    Driver, Mopso, MopsoParams, Observer, Omopso, OmopsoParams, Problem, Pso, PsoParams, RunResult,
-    Smpso, SmpsoParams,
+    Algorithm, Driver, Mopso, MopsoParams, Observer, Omopso, OmopsoParams, Problem, Pso, PsoParams,
+    RunResult, Smpso, SmpsoParams,
 };
 use serde::{Deserialize, Serialize};
 
@@ -92,31 +92,19 @@ impl Method {
         seed: u64,
         observers: &mut [&mut dyn Observer],
     ) -> RunResult {
+        fn go<A: Algorithm + Sync, P: Problem>(
+            alg: A,
+            (driver, problem, seed): (&Driver, &P, u64),
+            observers: &mut [&mut dyn Observer],
+        ) -> RunResult {
+            driver.run(&alg, problem, seed, observers).1
+        }
+        let at = (driver, problem, seed);
         match self {
-            Method::Pso(params) => {
-                let a = Pso {
-                    params: params.clone(),
-                };
-                driver.run(&a, problem, seed, observers).1
-            }
-            Method::Smpso(params) => {
-                let a = Smpso {
-                    params: params.clone(),
-                };
-                driver.run(&a, problem, seed, observers).1
-            }
-            Method::Omopso(params) => {
-                let a = Omopso {
-                    params: params.clone(),
-                };
-                driver.run(&a, problem, seed, observers).1
-            }
-            Method::Mopso(params) => {
-                let a = Mopso {
-                    params: params.clone(),
-                };
-                driver.run(&a, problem, seed, observers).1
-            }
+            Method::Pso(p) => go(Pso { params: p.clone() }, at, observers),
+            Method::Smpso(p) => go(Smpso { params: p.clone() }, at, observers),
+            Method::Omopso(p) => go(Omopso { params: p.clone() }, at, observers),
+            Method::Mopso(p) => go(Mopso { params: p.clone() }, at, observers),
         }
     }
 }
