@@ -20,10 +20,8 @@
 //! [`ContactMode::Close`] (default): the particle is a pre-shape and every finger closes until
 //! first touch ([`crate::contact::Closer`]). With the fixed wrist, the swarm's first particle
 //! starts at the open hand, whose closing the wrist's placement was chosen for
-//! ([`Problem::initial_guesses`]). Over seeds 1-48 of `plan`'s defaults this start takes the
-//! cube from 33 runs with feasible grasps (19 fronts of fewer than 10 grasps) to 47 (7), the
-//! barrel from 47 (4) to 48 (1), and leaves the sphere at 48 (4); the mean front grows from
-//! 13 to 16 grasps (cube), 22 to 24 (barrel), 21 to 21 (sphere).
+//! ([`Problem::initial_guesses`]): it gives feasible grasps on objects where random starts
+//! rarely find one (the cube).
 //!
 //! **Objectives** (minimised): any quality metric; a higher-is-better metric is negated.
 //! **Constraints:** at least `min_contacts` fingertip contacts, no penetration, no contact but
@@ -35,12 +33,8 @@
 //! with a touching or penetrating link is infeasible whatever its metrics, so the expensive
 //! ones ([`crate::quality::QualityMetric::expensive`]: mngf, epsilon, force closure) are not
 //! solved for it: each counts as undefined, and the violation is graded by that distance as
-//! for a grasp that cannot resist the tasks. On the sphere with `plan`'s defaults this skips
-//! the SOCPs of 1,850 of the 5,100 evaluations (a third of the run's time, which is mostly
-//! Clarabel's); over seeds 1-48 the fronts are as large or larger (24 grasps on average on the
-//! sphere against 21, 17 on the cube against 16, 24 on the barrel) and over seeds 1-16 their
-//! hypervolumes as high (2.59 against 2.56 on the sphere, 3.45 and 3.45 on the cube, 5.40
-//! against 5.41 on the barrel) as when they were solved.
+//! for a grasp that cannot resist the tasks (a third of the evaluations of `plan`'s defaults
+//! on the sphere skip their SOCPs so).
 
 use crate::contact::{
     detect_contacts_into, detect_palm_into, screen_fingers_into, CloseOutcome, Closer,
@@ -84,11 +78,9 @@ pub const DEFAULT_APPROACH: [Real; 3] = [0.0, 1.0, -1.0];
 /// stored in its resting pose, z up (the YCB and robosuite meshes are), where a top-down grasp
 /// is the usual one; from 45 degrees the hand meets a long object lying flat (a banana, a
 /// marker, a loaf) along its long side and closes on nothing it can hold. The barrel (standing
-/// on an end) is held from above too: over seeds 1-48 of `plan`'s defaults (before the swarm
-/// started from the open hand), 47 runs give feasible grasps (fronts of 22 on average) where
-/// 45 degrees gave 34 (fronts of 12); for the
-/// sphere, the cube and the cylinder 45 degrees does as well or better (straight down the cube
-/// gives feasible grasps for 2 seeds of 16, the cylinder fronts of 16 against 26).
+/// on an end) is held from above too, where it gives more runs with feasible grasps and
+/// larger fronts than 45 degrees; for the sphere, the cube and the cylinder 45 degrees does
+/// as well or better (straight down, the cube rarely has a feasible grasp).
 pub const TOP_APPROACH: [Real; 3] = [0.0, 0.0, -1.0];
 
 /// The default approach for `object`: [`TOP_APPROACH`] for meshes and the barrel,
@@ -714,10 +706,8 @@ impl Problem for GraspProblem {
     /// `close` mode: the open hand, the pre-shape whose closing the placement was chosen for
     /// (a grasp that touches with many fingertips); the searched wrist starts it at
     /// [`WristMode::Free`]'s `start` (by default the object's default approach) with the
-    /// placement's stand-off. Over seeds 1-16 of `plan`'s
-    /// defaults with `--wrist free` this lifts the mean hypervolume (stability 1, mngf
-    /// 10 m|g|) from 2.28 to 2.51 on the sphere, 4.12 to 7.07 on the cube and 4.03 to 5.20 on
-    /// the barrel, and over seeds 1-36 the cube's runs without a feasible grasp from 21 to 4.
+    /// placement's stand-off (with `--wrist free` this raises the fronts' hypervolume on
+    /// every built-in object over random starts alone).
     /// No guesses in `paper` mode: the paper's PSO starts from random positions (Step 1).
     fn initial_guesses(&self) -> Vec<Vec<Real>> {
         match (self.settings.contacts, self.settings.wrist) {

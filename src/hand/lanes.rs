@@ -3,30 +3,23 @@
 //! joints (the paper's hand: the thumb and three fingers together, the little finger alone).
 //!
 //! Where the processor has AVX2 (checked at run time) a kernel in its intrinsics poses the
-//! four lanes in one register each: about 1,840 instructions for four fingers of four joints
-//! with their probe (below). Elsewhere the portable lanes (arrays the compiler vectorises as
-//! it can) do the same. A finger posed alone (the little finger, a redrawn finger) has its
-//! own AVX2 kernel, its quaternion in one register and its position in another: 570
-//! instructions against 1,010 for the portable path (callgrind, in the paper's PSO), and
-//! with the lanes it maps the fingertip from the last frame still in registers. Every lane
-//! performs exactly the operations of the one-finger path
-//! ([`Hand::forward_finger_unchecked`]: the same products and sums in the same order, no
+//! four lanes in one register each. Elsewhere the portable lanes (arrays the compiler
+//! vectorises as it can) do the same. A finger posed alone (the little finger, a redrawn
+//! finger) has its own AVX2 kernel, its quaternion in one register and its position in
+//! another, and with the lanes it maps the fingertip from the last frame still in registers.
+//! Every lane performs exactly the operations of the one-finger path
+//! ([`super::Hand::forward_finger_unchecked`]: the same products and sums in the same order, no
 //! fused multiply-add), so the frames are the same bits whichever path computes them, and a
 //! search's results do not depend on which fingers were posed together (tested).
 //!
-//! Given a [`Probe`] (a ball: [`crate::object::Object::probe`] gives the object's bounding
-//! sphere widened by the contact tolerance), the lanes also measure each link's one ball or
-//! capsule against it while its frame is still in registers, so that detection skips the
-//! links beyond without testing them (about 80 vector instructions a pass, against some 110
-//! scalar instructions a link for [`crate::object::Object::gap_exceeds`]). A finger posed
-//! alone has its links measured one at a time by the same operations, so the same bits.
+//! Given a [`Probe`] (a ball: the object's bounding sphere widened by the contact
+//! tolerance), the lanes also measure each link's one ball or capsule against it while its
+//! frame is still in registers, so that detection skips the links beyond without testing
+//! them. A finger posed alone has its links measured one at a time by the same operations, so
+//! the same bits.
 //!
 //! The AVX2 kernel computes the sines and cosines of a block of joints before chaining their
-//! frames, so that the processor overlaps those independent polynomials with the chain:
-//! 0.353 -> 0.298 us for the hand's forward kinematics. (An AVX-512 kernel posing all five
-//! fingers in one pass saved 4% of the paper's sphere run but cost 3-7% on the cube and
-//! barrel, whose scalar work then ran at a lower clock; two AVX2 registers a value compiled
-//! for AVX-512VL spilled and were slower.)
+//! frames, so that the processor overlaps those independent polynomials with the chain.
 
 // Lane-wise arithmetic reads best with lane indices.
 #![allow(clippy::needless_range_loop)]
@@ -357,8 +350,8 @@ where
     d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
 }
 
-/// Set in a finger's word of [`Hand::forward_fingers_probed`]'s `far` when the lanes measured
-/// the finger's links against the probe (bit 63: no finger has that many joints).
+/// Set in a finger's word of [`super::Hand::forward_fingers_probed`]'s `far` when the lanes
+/// measured the finger's links against the probe (bit 63: no finger has that many joints).
 pub(crate) const MEASURED: u64 = 1 << 63;
 
 /// Whether the lanes measure a link of this geometry against a probe: exactly one ball or
@@ -371,7 +364,7 @@ pub(crate) fn measurable(geometry: &[Geometry]) -> bool {
 }
 
 /// A ball the fingers' link geometry is measured against as the lanes pose it
-/// ([`Hand::forward_fingers_probed`]): a link whose one ball or capsule lies farther than
+/// ([`super::Hand::forward_fingers_probed`]): a link whose one ball or capsule lies farther than
 /// `radius` from `center` (the distance from `center` to its core segment, less its radius,
 /// exceeds `radius`) is reported far.
 #[derive(Debug, Clone, Copy, PartialEq)]
