@@ -2,8 +2,7 @@
 //! couplings, and each fingertip's pad point and normal, in buffers reused across
 //! evaluations.
 
-use super::model::Finger;
-use crate::math::{Iso3, Point3, Real, Vec3};
+use crate::math::{Iso3, Real, Vec3};
 
 /// World position and pad normal of one fingertip.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -46,14 +45,5 @@ impl HandFrames {
     #[inline]
     pub fn fingertips(&self) -> &[TipFrame] {
         &self.tips
-    }
-}
-
-/// The fingertip site of `f` mapped by its last link frame `t`.
-#[inline]
-pub(super) fn tip_frame(f: &Finger, t: &Iso3) -> TipFrame {
-    TipFrame {
-        point: t.transform_point(&Point3::from(f.tip.point)).coords,
-        normal: t.rotation * f.tip.normal.into_inner(),
     }
 }

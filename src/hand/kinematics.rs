@@ -18,76 +18,13 @@
 //! assert!(tip.x > 0.1); // the index fingertip lies distal of the palm
 //! ```
 
-use super::frames::{tip_frame, HandFrames, TipFrame};
+use super::chain::{self, MEASURED};
+use super::frames::{HandFrames, TipFrame};
 use super::model::JointFrame;
-use super::{lanes, Hand};
+use super::Hand;
 use crate::error::Result;
-use crate::math::{Iso3, Real, Rot3, Vec3};
+use crate::math::{Iso3, Real, Vec3};
 use nalgebra as na;
-
-/// The joint transform, reference form (used by tests against the fast form below).
-#[cfg(test)]
-fn joint_transform(frame: &JointFrame, q: Real) -> Iso3 {
-    match frame {
-        JointFrame::Dh { alpha, .. } => {
-            let (s, c) = (alpha / 2.0).sin_cos();
-            joint_transform_fast(frame, q, (c, s))
-        }
-        JointFrame::Axis { .. } => joint_transform_fast(frame, q, (1.0, 0.0)),
-    }
-}
-
-/// The joint transform with the DH half-twist `(cos, sin)` precomputed. For DH,
-/// `Rz(theta + q) Rx(alpha)` as a quaternion is `(ch cb, ch sb, sh sb, sh cb)` with
-/// `ch, sh` the cosine and sine of `(theta + q)/2` and `cb, sb` of `alpha/2`; one `sin_cos`
-/// per joint.
-#[inline]
-fn joint_transform_fast(frame: &JointFrame, q: Real, (cb, sb): (Real, Real)) -> Iso3 {
-    match frame {
-        JointFrame::Dh { a, d, theta, .. } => {
-            let (sh, ch) = crate::math::sin_cos((theta + q) * 0.5);
-            let (ct, st) = (ch * ch - sh * sh, 2.0 * sh * ch);
-            let rot = Rot3::new_unchecked(na::Quaternion::new(ch * cb, ch * sb, sh * sb, sh * cb));
-            Iso3::from_parts(na::Translation3::new(a * ct, a * st, *d), rot)
-        }
-        JointFrame::Axis { origin, axis } => {
-            let (s, c) = crate::math::sin_cos(q * 0.5);
-            origin * Rot3::new_unchecked(na::Quaternion::new(c, axis.x * s, axis.y * s, axis.z * s))
-        }
-    }
-}
-
-/// `t * joint_transform_fast(Dh { a, d, theta }, q, twist)` written out for the DH case,
-/// given `(sh, ch)`, the sine and cosine of half of `angle = theta + q`: the quaternion
-/// product with `(ch cb, ch sb, sh sb, sh cb)` and the rotation of the joint's translation
-/// `(a cos, a sin, d)` by `t`'s quaternion
-/// (`v + w s + u x s` with `s = 2 u x v`), without nalgebra's general isometry product.
-#[inline]
-fn dh_step(t: &Iso3, a: Real, d: Real, (sh, ch): (Real, Real), (cb, sb): (Real, Real)) -> Iso3 {
-    let (ct, st) = (ch * ch - sh * sh, 2.0 * sh * ch);
-    let (jw, jx, jy, jz) = (ch * cb, ch * sb, sh * sb, sh * cb);
-    let r = t.rotation.quaternion();
-    let (w, x, y, z) = (r.w, r.i, r.j, r.k);
-    let q = na::Quaternion::new(
-        w * jw - x * jx - y * jy - z * jz,
-        w * jx + x * jw + y * jz - z * jy,
-        w * jy - x * jz + y * jw + z * jx,
-        w * jz + x * jy - y * jx + z * jw,
-    );
-    let (vx, vy, vz) = (a * ct, a * st, d);
-    let (sx, sy, sz) = (
-        2.0 * (y * vz - z * vy),
-        2.0 * (z * vx - x * vz),
-        2.0 * (x * vy - y * vx),
-    );
-    let p = &t.translation.vector;
-    let moved = Vec3::new(
-        p.x + vx + w * sx + (y * sz - z * sy),
-        p.y + vy + w * sy + (z * sx - x * sz),
-        p.z + vz + w * sz + (x * sy - y * sx),
-    );
-    Iso3::from_parts(na::Translation3::from(moved), Rot3::new_unchecked(q))
-}
 
 impl Hand {
     /// Buffers sized for this hand.
@@ -158,57 +95,26 @@ impl Hand {
     /// Recompute one finger's frames only, given the palm frame already in `out` (set by
     /// [`Hand::set_palm_unchecked`] or a whole forward pass).
     pub fn forward_finger_unchecked(&self, finger: usize, dofs: &[Real], out: &mut HandFrames) {
-        #[cfg(target_arch = "x86_64")]
-        if finger < 64 && self.dh_fingers & (1 << finger) != 0 && lanes::has_avx2() {
-            // SAFETY: the processor has AVX2 (checked just above).
-            unsafe { self.forward_finger_avx2(finger, dofs, out, None) };
-            return;
-        }
-        self.forward_finger_portable(finger, dofs, out);
+        self.pose_alone(finger, dofs, out, None, &mut []);
     }
 
-    /// [`Hand::forward_finger_unchecked`] without its AVX2 kernel (the same bits, tested).
-    pub(crate) fn forward_finger_portable(
+    /// Finger `fi` posed alone, and with a probe its links measured into `far[fi]`.
+    fn pose_alone(
         &self,
-        finger: usize,
+        fi: usize,
         dofs: &[Real],
         out: &mut HandFrames,
+        probe: Option<chain::Probe>,
+        far: &mut [u64],
     ) {
-        let f = &self.fingers[finger];
-        let range = f.first_joint..f.first_joint + f.joints.len();
-        let mut t = out.bases[finger];
-        // One slice per output, so the loop indexes nothing. (A joint's axis and origin are
-        // not stored: [`Hand::joint_axis`] derives them from the frame before it.) The joint
-        // values and the DH joints' half-angle sines and cosines a block of joints ahead of
-        // the chain, so that the processor overlaps them with it.
-        const BLOCK: usize = 4;
-        let joints = (f.joints.chunks(BLOCK))
-            .zip(out.joint_values[range.clone()].chunks_mut(BLOCK))
-            .zip(out.links[range.clone()].chunks_mut(BLOCK))
-            .zip(self.half_twist[range].chunks(BLOCK));
-        for (((joints, values), links), twists) in joints {
-            let mut half = [(0.0, 1.0); BLOCK];
-            for ((j, value), h) in joints.iter().zip(values.iter_mut()).zip(&mut half) {
-                *value = j.drive.offset + j.drive.ratio * dofs[j.drive.dof];
-                if let JointFrame::Dh { theta, .. } = &j.frame {
-                    *h = crate::math::sin_cos((theta + *value) * 0.5);
-                }
-            }
-            for ((((j, value), link), twist), h) in joints
-                .iter()
-                .zip(values.iter())
-                .zip(links)
-                .zip(twists)
-                .zip(half)
-            {
-                t = match &j.frame {
-                    JointFrame::Dh { a, d, .. } => dh_step(&t, *a, *d, h, *twist),
-                    frame => t * joint_transform_fast(frame, *value, *twist),
-                };
-                *link = t;
-            }
-        }
-        out.tips[finger] = tip_frame(f, &t);
+        let o = chain::Out {
+            links: &mut out.links,
+            values: &mut out.joint_values,
+            tips: &mut out.tips,
+            far,
+        };
+        let pass = chain::Pass { changed: 1, probe };
+        chain::pose_one(&self.chains[fi], dofs, &out.bases[fi], pass, o);
     }
 
     /// World axis and a world point on it (the joint's origin) of joint `k` of `finger`: the
@@ -281,13 +187,6 @@ impl Hand {
 }
 
 impl Hand {
-    /// Whether [`Hand::forward_fingers_unchecked`] poses the fingers together (see the
-    /// module docs).
-    #[cfg(test)]
-    pub(crate) fn has_lanes(&self) -> bool {
-        self.lanes.is_some()
-    }
-
     /// [`Hand::forward_finger_unchecked`] for every finger `i` with `changed[i]` (one flag
     /// per finger), the same bits: the changed fingers of a group that fits the lanes
     /// together when there are two or more, the others one at a time.
@@ -300,35 +199,34 @@ impl Hand {
         self.forward_fingers_probed(changed, dofs, out, None, &mut []);
     }
 
-    /// [`Hand::forward_fingers_unchecked`], and with a probe, for every finger `i` posed
-    /// (`i < far.len()`), `far[i]` set to the links the lanes found beyond it: bit `k` for the
-    /// link after joint `k` when its one geometry (a ball or a capsule) lies farther than the
-    /// probe's radius from its centre ([`Probe`]). Fingers posed one at a time, and links
-    /// with other geometry, report none (0 bits), so a caller tests those itself; a bit set
-    /// is certain up to rounding (the squared distances of the lanes, some 1e-16 relative).
-    /// A finger the lanes measured also has [`MEASURED`] set: its [`measurable`] links
-    /// whose bits are clear were found within the probe (up to the same rounding).
+    /// [`Hand::forward_fingers_unchecked`], and with a probe (and `far.len()` at least the
+    /// finger count), for every finger `i` posed, `far[i]` set to [`MEASURED`] and the links
+    /// found beyond the probe: bit `k` for the link after joint `k` when its one geometry (a
+    /// ball or a capsule, [`chain::measurable`]) lies farther than the probe's radius from its
+    /// centre ([`chain::Probe`]). Links with other geometry report none (0 bits), so a caller
+    /// tests those itself; a bit, set or clear, is certain up to rounding (the squared
+    /// distances, some 1e-16 relative).
     pub(crate) fn forward_fingers_probed(
         &self,
         changed: &[bool],
         dofs: &[Real],
         out: &mut HandFrames,
-        probe: Option<lanes::Probe>,
+        probe: Option<chain::Probe>,
         far: &mut [u64],
     ) {
         let probe = probe.filter(|_| far.len() >= self.fingers.len());
+        let word = if probe.is_some() { MEASURED } else { 0 };
         for (f, c) in far.iter_mut().zip(changed) {
             if *c {
-                *f = 0;
+                *f = word;
             }
         }
-        let groups = self.lanes.as_ref().map_or(&[][..], |p| &p.groups[..]);
-        let mut next = groups.iter().peekable();
+        let mut next = self.groups.iter().peekable();
         let mut fi = 0;
         while fi < self.fingers.len() {
             let Some(g) = next.next_if(|g| g.first == fi) else {
                 if changed[fi] {
-                    self.forward_finger_probed(fi, dofs, out, probe, far);
+                    self.pose_alone(fi, dofs, out, probe, far);
                 }
                 fi += 1;
                 continue;
@@ -338,121 +236,29 @@ impl Hand {
             if mask.count_ones() < 2 {
                 // One finger costs less alone than a pass of the lanes.
                 for (l, _) in flags.iter().enumerate().filter(|(_, c)| **c) {
-                    self.forward_finger_probed(fi + l, dofs, out, probe, far);
+                    self.pose_alone(fi + l, dofs, out, probe, far);
                 }
             } else {
-                let bases = &out.bases[fi..fi + g.fingers];
-                let pass = lanes::Pass {
+                let o = chain::Out {
+                    links: &mut out.links,
+                    values: &mut out.joint_values,
+                    tips: &mut out.tips,
+                    far: &mut *far,
+                };
+                let pass = chain::Pass {
                     changed: mask,
                     probe,
                 };
-                let o = lanes::Out {
-                    links: &mut out.links,
-                    values: &mut out.joint_values,
-                    far: &mut *far,
-                    tips: &mut out.tips,
-                };
-                #[cfg(target_arch = "x86_64")]
-                let simd = lanes::has_avx2();
-                #[cfg(not(target_arch = "x86_64"))]
-                let simd = false;
-                if simd {
-                    // SAFETY: the processor has AVX2 (`simd` is only true where it does).
-                    #[cfg(target_arch = "x86_64")]
-                    unsafe {
-                        lanes::avx2::forward(g, dofs, bases, pass, o)
-                    };
-                } else {
-                    lanes::forward_body(g, dofs, bases, pass, o);
-                }
-                for (l, _) in flags.iter().enumerate().filter(|(_, c)| **c) {
-                    // The AVX2 kernel maps the fingertips itself; the portable lanes leave them.
-                    if !simd {
-                        let f = &self.fingers[fi + l];
-                        let last = &out.links[f.first_joint + f.joints.len() - 1];
-                        out.tips[fi + l] = tip_frame(f, last);
-                    }
-                    if probe.is_some() {
-                        far[fi + l] |= lanes::MEASURED;
-                    }
-                }
+                chain::pose_lanes(g, dofs, &out.bases[fi..fi + g.fingers], pass, o);
             }
             fi += g.fingers;
         }
     }
 
-    /// [`Hand::forward_finger_unchecked`] by the one-finger AVX2 kernel: finger `fi` must be
-    /// a chain of DH joints. With a probe, its links measured as [`Hand::forward_finger_probed`]
-    /// reports them (the word returned; [`MEASURED`] alone without a probe).
-    ///
-    /// # Safety
-    /// The processor must have AVX2.
-    #[cfg(target_arch = "x86_64")]
-    pub(super) unsafe fn forward_finger_avx2(
-        &self,
-        fi: usize,
-        dofs: &[Real],
-        out: &mut HandFrames,
-        probe: Option<&lanes::Probe>,
-    ) -> u64 {
-        let f = &self.fingers[fi];
-        let range = f.first_joint..f.first_joint + f.joints.len();
-        let cores = &self.cores[range.clone()];
-        // SAFETY: the caller guarantees AVX2.
-        let (tip, word) = unsafe {
-            lanes::avx2::forward_one(
-                f,
-                &self.half_twist[range.clone()],
-                dofs,
-                &out.bases[fi],
-                (&mut out.joint_values[range.clone()], &mut out.links[range]),
-                probe.map(|p| (p, cores)),
-            )
-        };
-        out.tips[fi] = tip;
-        word
-    }
-
-    /// [`Hand::forward_finger_unchecked`], and with a probe its links measured as the lanes
-    /// measure theirs (the same bits), into `far[fi]` with [`MEASURED`].
-    fn forward_finger_probed(
-        &self,
-        fi: usize,
-        dofs: &[Real],
-        out: &mut HandFrames,
-        probe: Option<lanes::Probe>,
-        far: &mut [u64],
-    ) {
-        #[cfg(target_arch = "x86_64")]
-        if fi < 64 && self.dh_fingers & (1 << fi) != 0 && lanes::has_avx2() {
-            // SAFETY: the processor has AVX2 (checked just above).
-            let word = unsafe { self.forward_finger_avx2(fi, dofs, out, probe.as_ref()) };
-            if probe.is_some() {
-                far[fi] = word;
-            }
-            return;
-        }
-        self.forward_finger_unchecked(fi, dofs, out);
-        let Some(probe) = probe else { return };
-        let first = self.fingers[fi].first_joint;
-        let n = self.fingers[fi].joints.len().min(63);
-        let mut word = lanes::MEASURED;
-        for (k, (core, link)) in self.cores[first..first + n]
-            .iter()
-            .zip(&out.links[first..first + n])
-            .enumerate()
-        {
-            if let Some(core) = core {
-                word |= u64::from(core.far(link, &probe)) << k;
-            }
-        }
-        far[fi] = word;
-    }
-
     /// Every finger posed (see [`Hand::forward_fingers_unchecked`]).
     pub(super) fn forward_all_fingers_unchecked(&self, dofs: &[Real], out: &mut HandFrames) {
         const ALL: [bool; 64] = [true; 64];
-        if self.lanes.is_some() && self.fingers.len() <= ALL.len() {
+        if self.fingers.len() <= ALL.len() {
             self.forward_fingers_unchecked(&ALL[..self.fingers.len()], dofs, out);
         } else {
             for fi in 0..self.fingers.len() {
@@ -572,36 +378,6 @@ mod tests {
             })
             .unwrap();
         assert!((f.fingertips()[0].point - Vec3::new(1.0, 2.15, 3.0)).norm() < 1e-14);
-    }
-
-    #[test]
-    fn dh_and_axis_forms_agree() {
-        // The DH row (a, alpha, d, theta) equals origin = Rz(theta) Tz(d) Tx(a) Rx(alpha)
-        // placed *after* the rotation; check on a single joint: Axis about z then fixed.
-        let q = 0.7;
-        let dh = joint_transform(
-            &JointFrame::Dh {
-                a: 0.1,
-                alpha: 0.3,
-                d: 0.02,
-                theta: 0.2,
-            },
-            q,
-        );
-        let manual = Iso3::rotation(Vec3::z() * (0.2 + q))
-            * Iso3::translation(0.0, 0.0, 0.02)
-            * Iso3::translation(0.1, 0.0, 0.0)
-            * Iso3::rotation(Vec3::x() * 0.3);
-        assert!((dh.to_homogeneous() - manual.to_homogeneous()).norm() < 1e-14);
-        let ax = joint_transform(
-            &JointFrame::Axis {
-                origin: Iso3::translation(0.0, 0.0, 0.1),
-                axis: UnitVec3::new_normalize(Vec3::x()),
-            },
-            q,
-        );
-        let manual = Iso3::translation(0.0, 0.0, 0.1) * Iso3::rotation(Vec3::x() * q);
-        assert!((ax.to_homogeneous() - manual.to_homogeneous()).norm() < 1e-14);
     }
 
     #[test]

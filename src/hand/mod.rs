@@ -19,20 +19,20 @@
 //! ```
 
 mod builtin;
+mod chain;
 mod file;
 mod frames;
 pub mod human;
 mod kinematics;
-mod lanes;
 mod model;
 
 pub use builtin::BUILTIN_HANDS;
+pub(crate) use chain::{measurable, Probe, MEASURED};
 pub use file::{
     DhParams, DriveDesc, FingerDesc, FingertipDesc, GeometryDesc, HandDescription, JointDesc,
     OriginDesc, PalmDesc,
 };
 pub use frames::{HandFrames, TipFrame};
-pub(crate) use lanes::{measurable, Probe, MEASURED};
 pub use model::{CloseDirection, Dof, Drive, Finger, Fingertip, Geometry, Joint, JointFrame};
 
 use crate::error::{Error, Result};
@@ -46,15 +46,10 @@ pub struct Hand {
     fingers: Vec<Finger>,
     dofs: Vec<Dof>,
     joint_count: usize,
-    /// Per joint (flat order): `(cos, sin)` of half the DH twist, precomputed for FK.
-    half_twist: Vec<(Real, Real)>,
-    /// The joints by lane, when the fingers can be posed together ([`lanes`]).
-    lanes: Option<lanes::LanePlan>,
-    /// Per joint (flat order): its link's one ball or capsule, measured against a probe.
-    cores: Vec<Option<lanes::Core>>,
-    /// The fingers (a bit each, the first 64) whose joints are all DH: posed alone by the
-    /// one-finger AVX2 kernel where the processor has it.
-    dh_fingers: u64,
+    /// Each finger's chain, posed alone ([`chain`]).
+    chains: Vec<chain::Chain<Real>>,
+    /// The groups of fingers posed together ([`chain::groups`]).
+    groups: Vec<chain::Chain<crate::math::lanes::L4>>,
     /// The driven variables' limits, lower then upper, for [`Hand::clamp_dofs`].
     limits: [Vec<Real>; 2],
 }
@@ -267,24 +262,11 @@ impl Hand {
                 )));
             }
         }
-        let half_twist = fingers
-            .iter()
-            .flat_map(|f| f.joints.iter())
-            .map(|j| match j.frame {
-                JointFrame::Dh { alpha, .. } => {
-                    let (s, c) = (alpha / 2.0).sin_cos();
-                    (c, s)
-                }
-                JointFrame::Axis { .. } => (1.0, 0.0),
-            })
-            .collect::<Vec<_>>();
-        let lanes = lanes::LanePlan::new(&fingers, &half_twist);
-        let cores = (fingers.iter().flat_map(|f| f.joints.iter()))
-            .map(|j| lanes::Core::of(&j.geometry))
-            .collect();
-        let dh_fingers = (fingers.iter().enumerate().take(64))
-            .filter(|(_, f)| (f.joints.iter()).all(|j| matches!(j.frame, JointFrame::Dh { .. })))
-            .fold(0u64, |m, (i, _)| m | 1 << i);
+        let chains = (fingers.iter().enumerate())
+            .map(|(i, f)| chain::Chain::new(i, std::slice::from_ref(f)))
+            .collect::<Option<Vec<_>>>()
+            .ok_or_else(|| invalid("a finger without joints".into()))?;
+        let groups = chain::groups(&fingers);
         let limits = [
             dofs.iter().map(|d| d.min).collect(),
             dofs.iter().map(|d| d.max).collect(),
@@ -295,10 +277,8 @@ impl Hand {
             fingers,
             dofs,
             joint_count: first,
-            half_twist,
-            lanes,
-            cores,
-            dh_fingers,
+            chains,
+            groups,
             limits,
         })
     }
