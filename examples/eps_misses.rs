@@ -37,7 +37,7 @@ fn main() {
                     );
                     let moved: Vec<Contact> = cs.iter().map(|c| c.moved(&iso)).collect();
                     let ctx = GraspContext::new(iso.translation.vector, 0.03);
-                    epsilon(&moved, &ctx, norm).0
+                    epsilon(&moved, &ctx, norm).value
                 })
                 .collect();
             let us = t.elapsed().as_secs_f64() / motions as f64 * 1e6;

@@ -23,18 +23,18 @@ fn main() {
     for norm in [Norm::L1, Norm::Linf] {
         let t = std::time::Instant::now();
         let n = 20;
-        let mut r = (0.0, [0.0; 6]);
-        for _ in 0..n {
+        let mut r = epsilon(&cs, &ctx, norm);
+        for _ in 1..n {
             r = epsilon(&cs, &ctx, norm);
         }
         let us = t.elapsed().as_secs_f64() / n as f64 * 1e6;
-        let ray = ray_length(&cs, &ctx, &r.1, norm).unwrap();
+        let ray = ray_length(&cs, &ctx, &r.direction, norm).unwrap();
         let target = if norm == Norm::L1 {
             " (target 200 us)"
         } else {
             ""
         };
-        println!("epsilon {norm:?}: {:.9} (ray along the minimiser {:.9}), {us:.0} us per evaluation{target}", r.0, ray);
+        println!("epsilon {norm:?}: {:.9} (ray along the minimiser {:.9}), {us:.0} us per evaluation{target}", r.value, ray);
     }
     // The same grasp moved rigidly (epsilon is invariant): the sampled directions are fixed in
     // the world, so the search's path, and its time, depend on the pose.
@@ -58,7 +58,7 @@ fn main() {
     let t = std::time::Instant::now();
     let worst = moved
         .iter()
-        .map(|(m, ctx)| epsilon(m, ctx, Norm::L1).0)
+        .map(|(m, ctx)| epsilon(m, ctx, Norm::L1).value)
         .fold(0.0, f64::max);
     println!(
         "epsilon L1 of the same grasp under 100 random rigid motions: at most {worst:.9}, {:.0} us per evaluation on average",

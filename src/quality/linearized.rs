@@ -108,7 +108,7 @@ mod tests {
         // eps_exact(mu cos(pi/m)) <= eps_lin(m) <= eps_exact(mu), and it grows with nested m.
         let ctx = GraspContext::new(Vec3::zeros(), 0.03);
         for (k, tilt) in [(4, 0.4), (5, 0.3)] {
-            let exact = epsilon(&grasp(k, tilt, 0.5), &ctx, Norm::L1).0;
+            let exact = epsilon(&grasp(k, tilt, 0.5), &ctx, Norm::L1).value;
             let mut prev = 0.0;
             for m in [4, 8, 16, 32] {
                 let lin = epsilon_linearized(&grasp(k, tilt, 0.5), &ctx, m).unwrap();
@@ -117,7 +117,7 @@ mod tests {
                     &ctx,
                     Norm::L1,
                 )
-                .0;
+                .value;
                 assert!(
                     lin <= exact * (1.0 + 1e-6),
                     "k {k} m {m}: lin {lin} > exact {exact}"
@@ -164,7 +164,7 @@ mod tests {
         }
         let ctx = GraspContext::new(Vec3::zeros(), h * 3f64.sqrt());
         let lin = epsilon_linearized(&cs, &ctx, 4).unwrap();
-        let exact = epsilon(&cs, &ctx, Norm::L1).0;
+        let exact = epsilon(&cs, &ctx, Norm::L1).value;
         assert!(
             lin > 0.0,
             "12 frictionless contacts on the cube's faces: force closure"

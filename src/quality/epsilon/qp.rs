@@ -431,7 +431,7 @@ mod tests {
     /// equal.
     #[test]
     fn affine_minimisers_of_every_corral_size_are_optimal() {
-        let mut rnd = crate::quality::epsilon::sweep_tests::lcg(29);
+        let mut rnd = crate::quality::epsilon::testing::lcg(29);
         for trial in 0..200 {
             let g: Vec<V6> = (0..12)
                 .map(|_| std::array::from_fn(|_| 2.0 * rnd() - 1.0))

@@ -211,3 +211,47 @@ pub(super) fn blocks_of(dirs: &[V6]) -> Vec<Block> {
         })
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::testing::{hard_and_soft_wrenches, lcg};
+    use super::*;
+
+    #[test]
+    fn piece_value_is_the_value_of_piece_to_the_bit() {
+        let mut rnd = lcg(3);
+        for ws in hard_and_soft_wrenches() {
+            for w in &ws {
+                for _ in 0..200 {
+                    let u: V6 = std::array::from_fn(|_| 2.0 * rnd() - 1.0);
+                    assert_eq!(piece_value(w, &u).to_bits(), piece(w, &u).0.to_bits());
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn support_blocks_are_support_to_the_bit() {
+        if crate::math::skip_without_simd("support_blocks_are_support_to_the_bit") {
+            return;
+        }
+        let mut rnd = lcg(11);
+        for ws in hard_and_soft_wrenches() {
+            for norm in [Norm::L1, Norm::Linf] {
+                // 101 directions: twelve full blocks and a padded one.
+                let u: Vec<V6> = (0..101)
+                    .map(|_| std::array::from_fn(|_| 2.0 * rnd() - 1.0))
+                    .collect();
+                let blocks = blocks_of(&u);
+                let mut h = Vec::new();
+                support_blocks(&ws, &blocks, norm, &mut h);
+                let mut plain = Vec::new();
+                support_blocks_body(&ws, &blocks, norm, &mut plain);
+                for l in 0..u.len() {
+                    assert_eq!(h[l].to_bits(), support(&ws, &u[l], norm).to_bits());
+                    assert_eq!(plain[l].to_bits(), h[l].to_bits());
+                }
+            }
+        }
+    }
+}
