@@ -16,7 +16,9 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::curvature::{curves_up, saddle_direction};
-use super::descent::{model_direction, model_pieces, model_step, normalise, refine, set_cut};
+use super::descent::{
+    model_direction, model_pieces, model_step, normalise, refine, set_cut, Buffers,
+};
 use super::params::SearchParams;
 use super::qp::{simplex_qp, MODEL_CAP};
 use super::support::{dot, larger, piece, piece_value, support, Norm, V6};
@@ -66,10 +68,11 @@ pub(super) fn refine_model(
     mut u: V6,
     p: &SearchParams,
     known: &[(Real, V6)],
+    b: &mut Buffers,
 ) -> (Real, V6, End) {
     let k = ws.len();
     if k > MODEL_CAP {
-        let (h, u) = refine(ws, u, Norm::L1, p.steps);
+        let (h, u) = refine(ws, u, Norm::L1, p.steps, b);
         return (h, u, End::Stopped);
     }
     let mut converged = false;
@@ -197,13 +200,14 @@ pub(super) fn escape(
     d: &V6,
     p: &SearchParams,
     known: &[(Real, V6)],
+    b: &mut Buffers,
 ) -> Option<(Real, V6, End)> {
     let mut lowest: Option<(Real, V6, End)> = None;
     let mut joined = 0;
     for sign in [1.0, -1.0] {
         let mut v: V6 = std::array::from_fn(|k| u[k] + sign * p.saddle_step * d[k]);
         normalise(&mut v);
-        let end = refine_model(ws, v, p, known);
+        let end = refine_model(ws, v, p, known, b);
         if end.2 == End::Joined {
             joined += 1;
         } else if lowest.is_none_or(|l| end.0 < l.0) {
@@ -277,7 +281,7 @@ mod tests {
             let (mut converged, mut stationary) = (0, Vec::new());
             let mut best_near = Real::INFINITY;
             for &i in &chosen {
-                let (h, u, end) = refine_model(&ws, dirs[i], &p, &[]);
+                let (h, u, end) = refine_model(&ws, dirs[i], &p, &[], &mut Buffers::default());
                 assert!(h <= scored.iter().find(|s| s.1 == i).unwrap().0, "rose");
                 if matches!(end, End::Stationary | End::Saddle(_)) {
                     stationary.push((h, u, end));
@@ -352,7 +356,7 @@ mod tests {
                 }
             }
             for &i in &chosen {
-                let (h, u, end) = refine_model(&ws, dirs[i], &p, &[]);
+                let (h, u, end) = refine_model(&ws, dirs[i], &p, &[], &mut Buffers::default());
                 let End::Saddle(d) = end else {
                     continue;
                 };
@@ -365,7 +369,7 @@ mod tests {
                 for sign in [1.0, -1.0] {
                     let mut v: V6 = std::array::from_fn(|k| u[k] + sign * p.saddle_step * d[k]);
                     normalise(&mut v);
-                    let (e, _, _) = refine_model(&ws, v, &p, &[]);
+                    let (e, _, _) = refine_model(&ws, v, &p, &[], &mut Buffers::default());
                     assert!(e < h * (1.0 - 1e-5), "side {sign}: {h} -> {e}");
                     assert!(e >= minimum * (1.0 - 1e-9), "side {sign}: {e} < {minimum}");
                 }

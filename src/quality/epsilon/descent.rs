@@ -100,11 +100,24 @@ fn candidates(
     }
 }
 
+/// The buffers of [`refine`], reused from one call to the next.
+#[derive(Debug, Default)]
+pub(super) struct Buffers {
+    cands: Vec<V6>,
+    pieces: Vec<(Real, V6)>,
+}
+
 /// Local minimisation of the support function on the sphere from `u`; returns (value, u).
 /// An eta-steepest descent: the direction is minus the min-norm element of the projected
 /// gradients of the pieces within `eta` of the value; a failed line search widens `eta` (a
 /// safer direction), a vanishing direction narrows it, until `eta` is below 1e-11 of the value.
-pub(super) fn refine(ws: &[ContactWrenches], mut u: V6, norm: Norm, steps: usize) -> (Real, V6) {
+pub(super) fn refine(
+    ws: &[ContactWrenches],
+    mut u: V6,
+    norm: Norm,
+    steps: usize,
+    b: &mut Buffers,
+) -> (Real, V6) {
     let mut h = support(ws, &u, norm);
     let scale = ws
         .iter()
@@ -112,14 +125,13 @@ pub(super) fn refine(ws: &[ContactWrenches], mut u: V6, norm: Norm, steps: usize
         .fold(1e-300, Real::max);
     let mut eta = 0.05 * h.max(1e-300);
     let mut step: Real = 0.05;
-    let mut cands = Vec::new();
-    let mut pieces = Vec::with_capacity(ws.len());
+    let Buffers { cands, pieces } = b;
     for _ in 0..steps {
         if h <= 0.0 {
             break;
         }
-        candidates(ws, &u, norm, eta, &mut cands, &mut pieces);
-        let d = min_norm_point(&cands);
+        candidates(ws, &u, norm, eta, cands, pieces);
+        let d = min_norm_point(cands);
         let dn = dot(&d, &d).sqrt();
         if dn <= 1e-12 * scale {
             if eta <= 1e-11 * h {
@@ -264,10 +276,15 @@ pub(super) fn model_step(
 
 /// [`super::bundle::refine_model`] for the Linf norm: the model `sum_i max(0, h_i + g_i . d) + rho/2 |d|^2`,
 /// whose dual is a quadratic programme on the box `[0, 1]^k` (projected coordinate descent).
-pub(super) fn refine_model_linf(ws: &[ContactWrenches], mut u: V6, p: &SearchParams) -> (Real, V6) {
+pub(super) fn refine_model_linf(
+    ws: &[ContactWrenches],
+    mut u: V6,
+    p: &SearchParams,
+    b: &mut Buffers,
+) -> (Real, V6) {
     let k = ws.len();
     if k > MODEL_CAP {
-        return refine(ws, u, Norm::Linf, p.steps);
+        return refine(ws, u, Norm::Linf, p.steps, b);
     }
     let mut hs = [0.0; MODEL_CAP];
     let mut gs = [[0.0; 6]; MODEL_CAP];

@@ -39,21 +39,20 @@ pub(super) fn directions(n: usize) -> Arc<Directions> {
 /// samples, [`smallest`]) first and then among the best `pool` (the order is the same as
 /// over all of them).
 pub(super) fn spread_starts(
-    mut scored: Vec<(Real, usize)>,
+    (scored, sample): (&mut Vec<(Real, usize)>, &mut Vec<Real>),
     (values, dirs): (&[Real], &[V6]),
-    descents: usize,
-    spread: Real,
-    pool: usize,
-) -> Vec<(Real, usize)> {
+    (descents, spread, pool): (usize, Real, usize),
+    chosen: &mut Vec<(Real, usize)>,
+) {
     let c = spread.cos();
-    let mut chosen: Vec<(Real, usize)> = Vec::with_capacity(descents);
+    chosen.clear();
     let mut k = 0;
     while chosen.len() < descents {
         if k == scored.len() {
             if scored.len() >= pool.min(values.len()) {
                 break;
             }
-            scored = smallest(values, pool);
+            smallest(values, pool, sample, scored);
         }
         let (h, i) = scored[k];
         if chosen.iter().all(|&(_, j)| dot(&dirs[i], &dirs[j]) < c) {
@@ -61,19 +60,24 @@ pub(super) fn spread_starts(
         }
         k += 1;
     }
-    chosen
 }
 
 /// The `n` smallest of `values` (at least one) as `(value, index)`, in order of value, ties
 /// by index (as a stable sort orders them). Only the values up to a threshold are selected
 /// and sorted: the rank `1.5 n` value among every eighth one (where fewer than `n` values lie
 /// below it, all of them).
-pub(super) fn smallest(values: &[Real], n: usize) -> Vec<(Real, usize)> {
+pub(super) fn smallest(
+    values: &[Real],
+    n: usize,
+    sample: &mut Vec<Real>,
+    out: &mut Vec<(Real, usize)>,
+) {
     let n = n.clamp(1, values.len().max(1));
     let by_value = |a: &(Real, usize), b: &(Real, usize)| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1));
-    let mut out: Vec<(Real, usize)> = Vec::new();
+    out.clear();
     if 4 * n < values.len() {
-        let mut sample: Vec<Real> = values.iter().step_by(8).copied().collect();
+        sample.clear();
+        sample.extend(values.iter().step_by(8).copied());
         let rank = (3 * n / 16 + 8).min(sample.len() - 1);
         sample.select_nth_unstable_by(rank, |a, b| a.total_cmp(b));
         let t = sample[rank];
@@ -94,13 +98,12 @@ pub(super) fn smallest(values: &[Real], n: usize) -> Vec<(Real, usize)> {
         out.truncate(n);
     }
     out.sort_unstable_by(by_value);
-    out
 }
 
 /// Unit directions orthogonal to every unit wrench (normal, tangents, torsion) of two
 /// contacts, both signs, for each pair whose wrenches leave such a direction (rank below 6).
-pub(super) fn pair_directions(ws: &[ContactWrenches]) -> Vec<V6> {
-    let mut out = Vec::new();
+pub(super) fn pair_directions(ws: &[ContactWrenches], out: &mut Vec<V6>) {
+    out.clear();
     let project_off = |v: &mut V6, basis: &[V6]| {
         for b in basis {
             let d = dot(v, b);
@@ -112,7 +115,8 @@ pub(super) fn pair_directions(ws: &[ContactWrenches]) -> Vec<V6> {
     for i in 0..ws.len() {
         for j in i + 1..ws.len() {
             // Gram-Schmidt over the pair's wrenches.
-            let mut basis: Vec<V6> = Vec::with_capacity(8);
+            let mut basis = [[0.0; 6]; 8];
+            let mut nb = 0;
             for w in [&ws[i], &ws[j]] {
                 let scale = dot(&w.normal, &w.normal).sqrt();
                 let torsion = w.soft.then_some(w.torsion);
@@ -125,14 +129,15 @@ pub(super) fn pair_directions(ws: &[ContactWrenches]) -> Vec<V6> {
                 .into_iter()
                 .flatten()
                 {
-                    project_off(&mut v, &basis);
+                    project_off(&mut v, &basis[..nb]);
                     let l = dot(&v, &v).sqrt();
                     if l > 1e-9 * scale {
-                        basis.push(std::array::from_fn(|k| v[k] / l));
+                        basis[nb] = std::array::from_fn(|k| v[k] / l);
+                        nb += 1;
                     }
                 }
             }
-            if basis.len() >= 6 {
+            if nb >= 6 {
                 continue;
             }
             // The standard axis farthest from the span, projected off it.
@@ -140,7 +145,7 @@ pub(super) fn pair_directions(ws: &[ContactWrenches]) -> Vec<V6> {
             for a in 0..6 {
                 let mut v = [0.0; 6];
                 v[a] = 1.0;
-                project_off(&mut v, &basis);
+                project_off(&mut v, &basis[..nb]);
                 let l = dot(&v, &v);
                 if l > far.1 {
                     far = (v, l);
@@ -152,7 +157,6 @@ pub(super) fn pair_directions(ws: &[ContactWrenches]) -> Vec<V6> {
             out.push(std::array::from_fn(|k| -u[k]));
         }
     }
-    out
 }
 
 #[cfg(test)]
@@ -174,7 +178,8 @@ mod tests {
                 v.iter().enumerate().map(|(i, &x)| (x, i)).collect();
             sorted.sort_by(|a, b| a.0.total_cmp(&b.0));
             for n in [1, 5, 40, 160, 640, 5000] {
-                let got = smallest(&v, n);
+                let mut got = Vec::new();
+                smallest(&v, n, &mut Vec::new(), &mut got);
                 let want = &sorted[..n.min(len)];
                 assert_eq!(got.len(), want.len());
                 for (g, w) in got.iter().zip(want) {
@@ -208,7 +213,8 @@ mod tests {
             c(Vec3::new(-0.03, 0.0, 0.0), ContactModel::Hard),
         ];
         let ws: Vec<ContactWrenches> = hard.iter().map(|x| contact_wrenches(x, &ctx)).collect();
-        let d = pair_directions(&ws);
+        let mut d = Vec::new();
+        pair_directions(&ws, &mut d);
         assert_eq!(d.len(), 2);
         for u in &d {
             assert!((u[3].abs() - 1.0).abs() < 1e-12, "{u:?}");
@@ -224,6 +230,7 @@ mod tests {
             ..x
         });
         let ws: Vec<ContactWrenches> = soft.iter().map(|x| contact_wrenches(x, &ctx)).collect();
-        assert!(pair_directions(&ws).is_empty());
+        pair_directions(&ws, &mut d);
+        assert!(d.is_empty());
     }
 }

@@ -53,9 +53,7 @@
 //! assert!((r - e.value).abs() < 1e-6 * e.value);
 //! ```
 
-use super::{
-    contact_wrenches, ContactWrenches, Direction, GraspContext, MetricValue, QualityMetric, Status,
-};
+use super::{contact_wrenches, Direction, GraspContext, MetricValue, QualityMetric, Status};
 use crate::contact::Contact;
 use crate::math::Real;
 
@@ -116,8 +114,14 @@ pub fn epsilon_with(
             status: Status::NotApplicable,
         };
     }
-    let ws: Vec<ContactWrenches> = contacts.iter().map(|c| contact_wrenches(c, ctx)).collect();
-    let (value, direction) = search::search(&ws, norm, params);
+    let (value, direction) = search::with_workspace(|w| {
+        let mut ws = std::mem::take(&mut w.wrenches);
+        ws.clear();
+        ws.extend(contacts.iter().map(|c| contact_wrenches(c, ctx)));
+        let found = search::search_in(&ws, norm, params, w);
+        w.wrenches = ws;
+        found
+    });
     if value <= 1e-10 * contacts.len() as Real {
         EpsilonResult {
             value: 0.0,

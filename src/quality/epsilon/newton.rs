@@ -31,6 +31,7 @@ use crate::quality::ContactWrenches;
 pub(crate) const MAXN: usize = 16;
 
 /// A piece's model at `u`: value (kinked parts dropped), gradient, Hessian factor.
+#[derive(Debug)]
 struct Model {
     value: Real,
     grad: V6,
@@ -175,35 +176,64 @@ fn weight(st: &[Structure], eq: &[usize], lam: &[Real], j: usize) -> Real {
     }
 }
 
+/// The buffer of [`newton`], reused from one call to the next: the pieces' models.
+#[derive(Debug, Default)]
+pub(super) struct Buffers {
+    models: Vec<Model>,
+}
+
+/// At most this many equations besides the sphere's: more would leave `u` no freedom.
+const MAX_EQUATIONS: usize = 6;
+
 /// Newton's method from `u0` with the structure `st`; returns the unit direction when it
 /// converges to a stationary point of that structure.
-pub(crate) fn newton(ws: &[ContactWrenches], st: &[Structure], u0: &V6, norm: Norm) -> Option<V6> {
+pub(crate) fn newton(
+    ws: &[ContactWrenches],
+    st: &[Structure],
+    u0: &V6,
+    norm: Norm,
+    buffers: &mut Buffers,
+) -> Option<V6> {
     let k = ws.len();
     let l1 = norm == Norm::L1;
     // Unknown layout: u (6), t (L1), a multiplier per Equal piece, sigma per kink row, nu.
-    let eq: Vec<usize> = (0..k).filter(|&j| st[j].role == Role::Equal).collect();
-    if l1 && eq.is_empty() {
+    // More equations on u than it has freedom (6 and t, less the sphere): singular.
+    let n_eq = st.iter().filter(|s| s.role == Role::Equal).count();
+    let mut buf = [[0.0; 6]; 3];
+    let n_rows: usize = (0..k).map(|j| kink_rows(&ws[j], &st[j], &mut buf)).sum();
+    if (l1 && n_eq == 0) || n_eq + n_rows + 1 > 6 + usize::from(l1) {
         return None;
     }
-    let mut rows: Vec<(usize, V6)> = Vec::new();
-    let mut buf = [[0.0; 6]; 3];
+    let mut eq = [0usize; MAX_EQUATIONS];
+    for (slot, j) in eq
+        .iter_mut()
+        .zip((0..k).filter(|&j| st[j].role == Role::Equal))
+    {
+        *slot = j;
+    }
+    let eq = &eq[..n_eq];
+    let mut rows = [(0usize, [0.0; 6]); MAX_EQUATIONS];
+    let mut r = 0;
     for j in 0..k {
         let n = kink_rows(&ws[j], &st[j], &mut buf);
-        rows.extend(buf[..n].iter().map(|r| (j, *r)));
+        for row in &buf[..n] {
+            rows[r] = (j, *row);
+            r += 1;
+        }
     }
+    let rows = &rows[..n_rows];
     let it = 6;
     let il = it + usize::from(l1);
     let is = il + eq.len();
     let inu = is + rows.len();
     let n = inu + 1;
-    // More equations on u than it has freedom (6 and t, less the sphere): singular.
-    if n > MAXN || eq.len() + rows.len() + 1 > 6 + usize::from(l1) {
+    if n > MAXN {
         return None;
     }
     let mut u = *u0;
     // Refilled every Newton iteration below.
-    let mut models: Vec<Model> = Vec::with_capacity(k);
-    fill_models(ws, st, &u, &mut models);
+    let models = &mut buffers.models;
+    fill_models(ws, st, &u, models);
     let mut t = eq
         .iter()
         .map(|&j| models[j].value)
@@ -213,21 +243,25 @@ pub(crate) fn newton(ws: &[ContactWrenches], st: &[Structure], u0: &V6, norm: No
     }
     // Multipliers: least squares on stationarity at u0 (the sphere multiplier nu absorbs the
     // radial part), then Newton on everything.
-    let mut lam = vec![
-        if l1 {
-            1.0 / eq.len().max(1) as Real
-        } else {
-            0.5
-        };
-        eq.len()
-    ];
-    let mut sig = vec![0.0; rows.len()];
+    let mut lam = [if l1 {
+        1.0 / eq.len().max(1) as Real
+    } else {
+        0.5
+    }; MAX_EQUATIONS];
+    let lam = &mut lam[..eq.len()];
+    let mut sig = [0.0; MAX_EQUATIONS];
+    let sig = &mut sig[..rows.len()];
     let mut nu;
     {
         // Minimise |c + B m|^2 (+ sum lambda = 1 for L1) over m = (lambda, sigma, nu).
-        let mut cols: Vec<V6> = eq.iter().map(|&j| models[j].grad).collect();
-        cols.extend(rows.iter().map(|r| r.1));
-        cols.push(std::array::from_fn(|c| -u[c]));
+        let mut cols = [[0.0; 6]; MAX_EQUATIONS + 1];
+        let mut m = 0;
+        for g in (eq.iter().map(|&j| models[j].grad)).chain(rows.iter().map(|r| r.1)) {
+            cols[m] = g;
+            m += 1;
+        }
+        cols[m] = std::array::from_fn(|c| -u[c]);
+        let cols = &cols[..m + 1];
         let mut c0 = [0.0; 6];
         for j in 0..k {
             if st[j].role == Role::Positive {
@@ -269,12 +303,12 @@ pub(crate) fn newton(ws: &[ContactWrenches], st: &[Structure], u0: &V6, norm: No
     let mut converged = false;
     let mut first: Option<Real> = None;
     for iter in 0..20 {
-        fill_models(ws, st, &u, &mut models);
+        fill_models(ws, st, &u, models);
         let mut a = [[0.0; MAXN]; MAXN];
         let mut r = [0.0; MAXN];
         // Stationarity residual and its Jacobian.
         for j in 0..k {
-            let wj = weight(st, &eq, &lam, j);
+            let wj = weight(st, eq, lam, j);
             if wj == 0.0 {
                 continue;
             }
@@ -289,7 +323,7 @@ pub(crate) fn newton(ws: &[ContactWrenches], st: &[Structure], u0: &V6, norm: No
                 }
             }
         }
-        for (s, (_, row)) in sig.iter().zip(&rows) {
+        for (s, (_, row)) in sig.iter().zip(rows) {
             for c in 0..6 {
                 r[c] += s * row[c];
             }
@@ -361,18 +395,18 @@ pub(crate) fn newton(ws: &[ContactWrenches], st: &[Structure], u0: &V6, norm: No
     // A genuine stationary point of the true (kinked) problem?
     let tol = 1e-7;
     let h = support(ws, &u, norm);
-    for &wj in &lam {
+    for &wj in lam.iter() {
         if wj < -tol || (!l1 && wj > 1.0 + tol) {
             return None;
         }
     }
     for j in 0..k {
-        let wj = weight(st, &eq, &lam, j);
+        let wj = weight(st, eq, lam, j);
         // This contact's kink multipliers (at most 3: two tangential, one torsional).
         let mut mine = [0.0; 3];
         for (slot, (_, s)) in mine
             .iter_mut()
-            .zip(rows.iter().zip(&sig).filter(|((o, _), _)| *o == j))
+            .zip(rows.iter().zip(sig.iter()).filter(|((o, _), _)| *o == j))
         {
             *slot = *s;
         }
@@ -443,7 +477,7 @@ mod tests {
                         })
                         .collect();
                     assert!(!can_be_minimum(&ws, &st));
-                    let Some(v) = newton(&ws, &st, &u0, Norm::L1) else {
+                    let Some(v) = newton(&ws, &st, &u0, Norm::L1, &mut Buffers::default()) else {
                         continue;
                     };
                     let h = super::super::support(&ws, &v, Norm::L1);

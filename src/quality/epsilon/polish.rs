@@ -180,12 +180,25 @@ pub(super) fn polish_steps(
 /// value active, for every `m`; pieces whose tangential or torsional part is small relative
 /// to the value at a kink, for a few thresholds); the lowest genuine stationary point below
 /// `h`, or `None` when none converges.
-pub(super) fn exact(ws: &[ContactWrenches], u: &V6, h: Real, norm: Norm) -> Option<(Real, V6)> {
-    exact_from(ws, u, h, norm, false)
+pub(super) fn exact(
+    ws: &[ContactWrenches],
+    u: &V6,
+    h: Real,
+    norm: Norm,
+    b: &mut Buffers,
+) -> Option<(Real, V6)> {
+    exact_from(ws, u, h, norm, false, b)
+}
+
+/// The buffers of [`exact`], reused from one call to the next.
+#[derive(Debug, Default)]
+pub(super) struct Buffers {
+    structures: structures::Buffers,
+    newton: newton::Buffers,
 }
 
 /// [`exact`], or with `first` the first structure that converges (in the order of
-/// [`newton::structures_near`], the pieces all but equal at `u` first): for a converged model
+/// [`structures::structures_near`], the pieces all but equal at `u` first): for a converged model
 /// descent, whose end is within reach of one stationary point only.
 pub(super) fn exact_from(
     ws: &[ContactWrenches],
@@ -193,14 +206,18 @@ pub(super) fn exact_from(
     h: Real,
     norm: Norm,
     first: bool,
+    b: &mut Buffers,
 ) -> Option<(Real, V6)> {
     let mut best: Option<(Real, V6)> = None;
-    let mut tried: Vec<Vec<structures::Structure>> = Vec::new();
-    for st in structures::structures_near(ws, u, norm) {
-        if tried.iter().any(|t| structures::same(t, &st)) {
+    let k = ws.len().max(1);
+    let count = structures::structures_near(ws, u, norm, &mut b.structures);
+    let all = &b.structures.structures[..count * k];
+    for (i, st) in all.chunks(k).enumerate() {
+        // Each structure once (the first of equal ones).
+        if all[..i * k].chunks(k).any(|t| structures::same(t, st)) {
             continue;
         }
-        if let Some(v) = newton::newton(ws, &st, u, norm) {
+        if let Some(v) = newton::newton(ws, st, u, norm, &mut b.newton) {
             let e = support(ws, &v, norm);
             if e <= h * (1.0 + 1e-12) && best.is_none_or(|b| e < b.0) {
                 best = Some((e, v));
@@ -209,7 +226,6 @@ pub(super) fn exact_from(
                 }
             }
         }
-        tried.push(st);
     }
     best
 }

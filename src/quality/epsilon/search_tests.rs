@@ -401,11 +401,11 @@ mod cases {
                     .iter()
                     .min_by(|a, b| support(w, a, norm).total_cmp(&support(w, b, norm)))
                     .unwrap();
-                let (h, u) = refine(w, *start, norm, 10);
+                let (h, u) = refine(w, *start, norm, 10, &mut Default::default());
                 if h <= 0.0 {
                     continue;
                 }
-                let Some((e, v)) = exact(w, &u, h, norm) else {
+                let Some((e, v)) = exact(w, &u, h, norm, &mut Default::default()) else {
                     continue;
                 };
                 assert!(e <= h * (1.0 + 1e-12));

@@ -39,32 +39,58 @@ pub(crate) fn same(a: &[Structure], b: &[Structure]) -> bool {
         .all(|(x, y)| x.role == y.role && x.tan_kink == y.tan_kink && x.tor_kink == y.tor_kink)
 }
 
-/// The structures plausible near `u`: for L1 the top `m` pieces by value active
-/// (`m = 1..=k`), for Linf the pieces above `-eta h` active and those within `eta h` of zero
-/// at their kink (a few `eta`); and in each, the active pieces whose tangential
-/// (torsional) part is below `kappa h` at a kink, for a few `kappa`.
-pub(crate) fn structures_near(ws: &[ContactWrenches], u: &V6, norm: Norm) -> Vec<Vec<Structure>> {
+/// The buffers of [`structures_near`], reused from one call to the next.
+#[derive(Debug, Default)]
+pub(super) struct Buffers {
+    /// The structures, `ws.len()` entries each, one after the other.
+    pub(super) structures: Vec<Structure>,
+    vals: Vec<Real>,
+    tan: Vec<Real>,
+    tor: Vec<Real>,
+    order: Vec<usize>,
+    /// The role sets, `ws.len()` entries each.
+    roles: Vec<Role>,
+}
+
+/// The structures plausible near `u` into `b.structures` (`ws.len()` entries each; their
+/// count returned): for L1 the top `m` pieces by value active (`m = 1..=k`), for Linf the
+/// pieces above `-eta h` active and those within `eta h` of zero at their kink (a few
+/// `eta`); and in each, the active pieces whose tangential (torsional) part is below
+/// `kappa h` at a kink, for a few `kappa`.
+pub(crate) fn structures_near(
+    ws: &[ContactWrenches],
+    u: &V6,
+    norm: Norm,
+    b: &mut Buffers,
+) -> usize {
+    let k = ws.len();
     let h = support(ws, u, norm);
     let scale = h.abs().max(1e-300);
-    let vals: Vec<Real> = ws.iter().map(|w| piece_value(w, u)).collect();
-    let tan: Vec<Real> = ws
-        .iter()
-        .map(|w| w.mu * dot(u, &w.tangent[0]).hypot(dot(u, &w.tangent[1])))
-        .collect();
-    let tor: Vec<Real> = ws
-        .iter()
-        .map(|w| {
-            if w.soft {
-                w.gamma * dot(u, &w.torsion).abs()
-            } else {
-                Real::INFINITY
-            }
-        })
-        .collect();
-    let mut roles: Vec<Vec<Role>> = Vec::new();
+    let Buffers {
+        structures,
+        vals,
+        tan,
+        tor,
+        order,
+        roles,
+    } = b;
+    vals.clear();
+    vals.extend(ws.iter().map(|w| piece_value(w, u)));
+    tan.clear();
+    tan.extend((ws.iter()).map(|w| w.mu * dot(u, &w.tangent[0]).hypot(dot(u, &w.tangent[1]))));
+    tor.clear();
+    tor.extend(ws.iter().map(|w| {
+        if w.soft {
+            w.gamma * dot(u, &w.torsion).abs()
+        } else {
+            Real::INFINITY
+        }
+    }));
+    roles.clear();
     match norm {
         Norm::L1 => {
-            let mut order: Vec<usize> = (0..ws.len()).collect();
+            order.clear();
+            order.extend(0..k);
             order.sort_by(|&a, &b| vals[b].total_cmp(&vals[a]));
             // The pieces that are all but equal to the value first (a converged descent's
             // active set), then every other count of the highest.
@@ -73,53 +99,48 @@ pub(crate) fn structures_near(ws: &[ContactWrenches], u: &V6, norm: Norm) -> Vec
                 .filter(|&&v| v >= h - 1e-4 * scale)
                 .count()
                 .max(1);
-            let counts = std::iter::once(equal).chain((1..=ws.len()).filter(|&m| m != equal));
+            let counts = std::iter::once(equal).chain((1..=k).filter(|&m| m != equal));
             for m in counts {
-                let mut r = vec![Role::Inactive; ws.len()];
+                let start = roles.len();
+                roles.resize(start + k, Role::Inactive);
                 for &j in &order[..m] {
-                    r[j] = Role::Equal;
+                    roles[start + j] = Role::Equal;
                 }
-                roles.push(r);
             }
         }
         Norm::Linf => {
             for eta in [1e-6, 1e-3, 1e-2, 3e-2, 0.1] {
-                roles.push(
-                    vals.iter()
-                        .map(|&v| {
-                            if v > eta * scale {
-                                Role::Positive
-                            } else if v >= -eta * scale {
-                                Role::Equal
-                            } else {
-                                Role::Inactive
-                            }
-                        })
-                        .collect(),
-                );
+                roles.extend(vals.iter().map(|&v| {
+                    if v > eta * scale {
+                        Role::Positive
+                    } else if v >= -eta * scale {
+                        Role::Equal
+                    } else {
+                        Role::Inactive
+                    }
+                }));
             }
         }
     }
-    let mut out = Vec::new();
-    for r in roles {
+    structures.clear();
+    let mut count = 0;
+    for r in roles.chunks(k.max(1)) {
         for kappa in KINK_THRESHOLDS {
-            let st: Vec<Structure> = r
-                .iter()
-                .enumerate()
-                .map(|(j, &role)| Structure {
-                    role,
-                    tan_kink: role != Role::Inactive && tan[j] <= kappa * scale,
-                    tor_kink: role != Role::Inactive && ws[j].soft && tor[j] <= kappa * scale,
-                })
-                .collect();
+            let start = structures.len();
+            structures.extend(r.iter().enumerate().map(|(j, &role)| Structure {
+                role,
+                tan_kink: role != Role::Inactive && tan[j] <= kappa * scale,
+                tor_kink: role != Role::Inactive && ws[j].soft && tor[j] <= kappa * scale,
+            }));
             // Newton's method would at best find a saddle there.
-            if norm == Norm::L1 && !can_be_minimum(ws, &st) {
+            if norm == Norm::L1 && !can_be_minimum(ws, &structures[start..]) {
+                structures.truncate(start);
                 continue;
             }
-            out.push(st);
+            count += 1;
         }
     }
-    out
+    count
 }
 
 /// Whether an L1 structure can hold a local minimum. With `s` smooth hard pieces active and
