@@ -6,7 +6,7 @@ use graspswarm::db::Database;
 use graspswarm::grasp::{ContactMode, WristMode};
 use graspswarm::math::{UnitVec3, Vec3};
 use graspswarm::mopso::{Method, Solution};
-use graspswarm::plan::{why_infeasible, Planner};
+use graspswarm::plan::Planner;
 use graspswarm::quality::{Metric, TaskSet};
 use serde::Serialize;
 use serde_json::json;
@@ -256,15 +256,11 @@ pub fn run(args: PlanArgs) -> Result<()> {
         planner = planner.hand_source(args.hand.as_str());
     }
     if let Some(t) = args.threads {
-        if t == 0 {
-            bail!("--threads must be positive (leave it out for every core)");
-        }
         planner = planner.threads(t);
     }
     if let Some(r) = &args.reference {
         planner = planner.reference(super::parse_list(r, "--reference")?);
     }
-    let min_contacts = graspswarm::grasp::GraspSettings::default().min_contacts;
     planner.validate()?;
     // Open the database before planning, so a bad path fails at once and loses nothing.
     let outcome = if args.no_db {
@@ -325,7 +321,7 @@ pub fn run(args: PlanArgs) -> Result<()> {
             outln!(
                 out,
                 "no feasible grasp: the least infeasible is shown ({}); try other seeds (--seed), {other}",
-                why_infeasible(g, &objectives, min_contacts)
+                outcome.why_infeasible(g)
             );
         }
         if let (Some(s), Some(run)) = (outcome.stored, outcome.run) {

@@ -176,21 +176,13 @@ fn natural_signs(objectives: &[String]) -> Vec<f64> {
         .collect()
 }
 
+/// The run's object, where it can be rebuilt (a drawing goes on without it).
 fn rebuild_object(db: &Database, run: i64) -> Option<Object> {
-    let o = db.object_of_run(run).ok()?;
-    let base = match &o.source {
-        Some(path) => Object::from_mesh_file(path, o.scale).ok()?,
-        None => Object::builtin(&o.name).ok()?,
-    };
-    base.with_mass(o.mass).ok()?.with_friction(o.mu).ok()
+    db.object_of_run(run).ok()?.to_object().ok()
 }
 
 fn rebuild_hand(db: &Database, run: i64) -> Result<Hand> {
-    let h = db.hand_of_run(run)?;
-    Ok(Hand::from_toml_str(
-        &h.description,
-        format!("<hand {} in database>", h.name),
-    )?)
+    Ok(db.hand_of_run(run)?.to_hand()?)
 }
 
 fn caption(g: &GraspRecord, names: &[&str]) -> String {

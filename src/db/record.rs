@@ -54,6 +54,14 @@ impl HandRecord {
             description,
         }
     }
+
+    /// The hand again, from its stored description.
+    pub fn to_hand(&self) -> Result<Hand> {
+        Hand::from_toml_str(
+            &self.description,
+            format!("<hand {} in database>", self.name),
+        )
+    }
 }
 
 /// An object, identified by its geometry (the mesh file's bytes, or the primitive's
@@ -111,6 +119,16 @@ impl ObjectRecord {
             mu: object.friction(),
             torque_scale: object.torque_scale(),
         })
+    }
+
+    /// The object again: its mesh file read at its scale (an error if the file is gone), or
+    /// the built-in primitive of its name; with its mass and friction.
+    pub fn to_object(&self) -> Result<Object> {
+        let base = match &self.source {
+            Some(path) => Object::from_mesh_file(path, self.scale)?,
+            None => Object::builtin(&self.name)?,
+        };
+        base.with_mass(self.mass)?.with_friction(self.mu)
     }
 }
 
@@ -333,5 +351,35 @@ mod tests {
         let mut d = a.clone();
         d.dofs[0] += 1e-7;
         assert_eq!(a.config_key(), d.config_key());
+    }
+
+    /// A hand and an object rebuilt from their records are the same hand and object: the
+    /// same records again (hashes of the description, and of the geometry, mass and
+    /// friction).
+    #[test]
+    fn hands_and_objects_come_back_from_their_records() {
+        let hand = crate::hand::human::human_hand();
+        let record = HandRecord::from_hand(&hand, None);
+        let again = record.to_hand().unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(HandRecord::from_hand(&again, None), record);
+        assert_eq!(again.dof_count(), hand.dof_count());
+        let object = (Object::builtin("cube").and_then(|o| o.with_mass(0.3)))
+            .and_then(|o| o.with_friction(0.7))
+            .unwrap_or_else(|e| panic!("{e}"));
+        let record = ObjectRecord::from_object(&object).unwrap_or_else(|e| panic!("{e}"));
+        let again = record.to_object().unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(ObjectRecord::from_object(&again).ok(), Some(record.clone()));
+        assert!((again.mass() - 0.3).abs() < 1e-15 && (again.friction() - 0.7).abs() < 1e-15);
+        // A mesh whose file is gone is an error naming it.
+        let gone = ObjectRecord {
+            source: Some("/nonexistent/apple.obj".into()),
+            ..record
+        };
+        let err = gone
+            .to_object()
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default();
+        assert!(err.contains("/nonexistent/apple.obj"), "{err}");
     }
 }

@@ -114,8 +114,8 @@ CREATE VIEW metric_values AS
 
 /// Version 1 to 2: `metrics` clustered by `(metric_id, grasp_id)` instead of
 /// `(grasp_id, metric_id)` plus a `(metric_id, value)` index. A run's new grasps then append
-/// at the end of each metric's range (the value index took random inserts: 100,000 grasps
-/// took 3-4 s to store into an empty file and 8-10 s into a large one, now under 1 s), and a
+/// at the end of each metric's range (a value index takes random inserts, which made large
+/// stores several times slower; docs/performance.md), and a
 /// filter on a metric reads only that metric's rows, in grasp order. Columns and views are
 /// unchanged (`grasp_view` is rebuilt by the caller). The `(object_id, hand_id)` index goes
 /// too: the near-duplicate key `UNIQUE (hand_id, object_id, config_key)` serves those lookups.

@@ -79,6 +79,8 @@ pub struct Outcome {
     pub dof_names: Vec<String>,
     /// The seed.
     pub seed: u64,
+    /// The fewest contacts a feasible grasp has ([`GraspSettings::min_contacts`]).
+    pub min_contacts: usize,
     /// The final archive: every metric of every grasp, Pareto ranks, sorted by violation
     /// then the first objective (so the first record is the best grasp found).
     pub grasps: Vec<GraspRecord>,
@@ -112,6 +114,12 @@ impl Outcome {
     /// The feasible grasps (every constraint holds).
     pub fn feasible(&self) -> impl Iterator<Item = &GraspRecord> {
         self.grasps.iter().filter(|g| g.feasible)
+    }
+
+    /// Why a grasp of this run is infeasible, in words ([`records::why_infeasible`] under
+    /// the run's objectives and contact count).
+    pub fn why_infeasible(&self, g: &GraspRecord) -> String {
+        records::why_infeasible(g, &self.objectives, self.min_contacts)
     }
 }
 
@@ -362,6 +370,7 @@ impl<'o> Planner<'o> {
             objectives,
             dof_names: hand_record.dof_names,
             seed: self.seed,
+            min_contacts: self.settings.min_contacts,
             stats: RunStats {
                 evaluations: result.progress.evaluations,
                 iterations: result.progress.iteration,

@@ -111,8 +111,8 @@ fn kink_rows(w: &ContactWrenches, s: &Structure, out: &mut [V6; 3]) -> usize {
 }
 
 /// Gaussian elimination with partial pivoting on the leading `n x n` block; `false` when
-/// singular. Plain index loops over the fixed-size rows (`n <= N` lets the bounds checks go):
-/// the iterator version spent most of its instructions in the adapters.
+/// singular. Plain index loops over the fixed-size rows (`n <= N` lets the bounds checks
+/// go).
 pub(crate) fn solve<const N: usize>(a: &mut [[Real; N]; N], b: &mut [Real; N], n: usize) -> bool {
     let n = n.min(N);
     let mut scale: Real = 0.0;

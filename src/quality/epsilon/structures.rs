@@ -29,7 +29,7 @@ pub(crate) struct Structure {
 /// those structures differ from the `1e-3` ones only in pieces very near their kink treated
 /// as smooth, where Newton's method meets curvatures of `mu / |a_t|` and fails; over 300
 /// random grasps (3-6 contacts, hard and soft) and the `eps_misses` motions no value changes
-/// and 6% of the instructions go.
+/// without them.
 const KINK_THRESHOLDS: [Real; 3] = [1e-3, 3e-2, 0.15];
 
 /// Whether two structures are the same.
@@ -149,7 +149,7 @@ pub(crate) fn structures_near(
 /// curvature `sum_j lambda_j mu_j / |a_t,j| q_j q_j^T - h I` must be positive semi-definite;
 /// the sum has rank at most `s`, so for `s < 3` the two subspaces meet in some `d` where the
 /// curvature is `-h |d|^2 < 0`: a saddle, not a minimum. (Skipping these structures changes
-/// no value over the `eps_misses` motions and saves 5% of the instructions.)
+/// no value over the `eps_misses` motions.)
 pub(super) fn can_be_minimum(ws: &[ContactWrenches], st: &[Structure]) -> bool {
     let mut active = 0;
     for (w, s) in ws.iter().zip(st) {
