@@ -293,6 +293,12 @@ unsafe fn pose_avx2(chain: &Chain<L4>, dofs: &[Real], bases: &[Iso3], pass: Pass
 
 /// The chain of every lane from the base frames `bases` (one per finger of the chain);
 /// writes the links, joint values, fingertips (and far links) of the lanes in `changed`.
+///
+/// The kernel and its helpers are `#[inline(always)]` and build arrays element by element
+/// (no `[T; N]::map`, no closures over lanes), so that everything inlines into the AVX2
+/// entry, whose target feature the intrinsics need: a call left out of line (the compiler's
+/// choice for `map`) ran those lanes through out-of-line intrinsics, 5% more instructions
+/// in the paper's PSO.
 #[inline(always)]
 fn pose<T: Lane>(chain: &Chain<T::Store>, dofs: &[Real], bases: &[Iso3], pass: Pass, out: Out) {
     let mut r0 = [[1.0; WIDTH], [0.0; WIDTH], [0.0; WIDTH], [0.0; WIDTH]];
@@ -305,8 +311,17 @@ fn pose<T: Lane>(chain: &Chain<T::Store>, dofs: &[Real], bases: &[Iso3], pass: P
         }
     }
     let mut t = Frame {
-        r: r0.map(|a| T::from_array(&a)),
-        p: p0.map(|a| T::from_array(&a)),
+        r: [
+            T::from_array(&r0[0]),
+            T::from_array(&r0[1]),
+            T::from_array(&r0[2]),
+            T::from_array(&r0[3]),
+        ],
+        p: [
+            T::from_array(&p0[0]),
+            T::from_array(&p0[1]),
+            T::from_array(&p0[2]),
+        ],
     };
     let n = chain.joints.len();
     const BLOCK: usize = 4;
@@ -328,7 +343,10 @@ fn pose<T: Lane>(chain: &Chain<T::Store>, dofs: &[Real], bases: &[Iso3], pass: P
                 Some(probe) if j.geom & pass.changed != 0 => probe_far(j, &t, probe),
                 _ => 0,
             };
-            let (qs, r, p) = (q.to_array(), t.r.map(T::to_array), t.p.map(T::to_array));
+            let qs = q.to_array();
+            let [r0, r1, r2, r3] = t.r;
+            let r = [r0.to_array(), r1.to_array(), r2.to_array(), r3.to_array()];
+            let p = [t.p[0].to_array(), t.p[1].to_array(), t.p[2].to_array()];
             for l in (0..chain.fingers).filter(|l| pass.changed >> l & 1 != 0) {
                 let i = chain.first_joint + l * n + k;
                 if far >> l & 1 != 0 && k < 63 {
@@ -345,8 +363,13 @@ fn pose<T: Lane>(chain: &Chain<T::Store>, dofs: &[Real], bases: &[Iso3], pass: P
     // The fingertips by the last frame, as nalgebra maps a point (`t w + u x t + v` with
     // `t = 2 (u x v)`, then the translation).
     let point = rotate(&t, &chain.tip_point);
-    let point = [0, 1, 2].map(|c| (point[c] + t.p[c]).to_array());
-    let normal = rotate(&t, &chain.tip_normal).map(T::to_array);
+    let point = [
+        (point[0] + t.p[0]).to_array(),
+        (point[1] + t.p[1]).to_array(),
+        (point[2] + t.p[2]).to_array(),
+    ];
+    let [n0, n1, n2] = rotate(&t, &chain.tip_normal);
+    let normal = [n0.to_array(), n1.to_array(), n2.to_array()];
     for l in (0..chain.fingers).filter(|l| pass.changed >> l & 1 != 0) {
         out.tips[chain.first + l] = TipFrame {
             point: Vec3::new(point[0][l], point[1][l], point[2][l]),
@@ -385,8 +408,13 @@ fn step<T: Lane>(t: &Frame<T>, j: &JointLanes<T::Store>, sh: T, ch: T) -> Frame<
             )
         }
         Step::Axis { o, v, t } => (
-            [0, 1, 2, 3].map(|i| ch * T::load(&o[i]) + sh * T::load(&v[i])),
-            t.map(|c| T::load(&c)),
+            [
+                ch * T::load(&o[0]) + sh * T::load(&v[0]),
+                ch * T::load(&o[1]) + sh * T::load(&v[1]),
+                ch * T::load(&o[2]) + sh * T::load(&v[2]),
+                ch * T::load(&o[3]) + sh * T::load(&v[3]),
+            ],
+            [T::load(&t[0]), T::load(&t[1]), T::load(&t[2])],
         ),
     };
     let [w, x, y, z] = t.r;
@@ -421,8 +449,11 @@ fn probe_far<T: Lane>(j: &JointLanes<T::Store>, t: &Frame<T>, probe: &Probe) -> 
     let two = T::splat(2.0);
     let [w, ux, uy, uz] = t.r;
     let c = probe.center;
-    let v = [c.x, c.y, c.z].map(T::splat);
-    let v = [v[0] - t.p[0], v[1] - t.p[1], v[2] - t.p[2]];
+    let v = [
+        T::splat(c.x) - t.p[0],
+        T::splat(c.y) - t.p[1],
+        T::splat(c.z) - t.p[2],
+    ];
     let (sx, sy, sz) = (
         two * (uy * v[2] - uz * v[1]),
         two * (uz * v[0] - ux * v[2]),
@@ -433,13 +464,21 @@ fn probe_far<T: Lane>(j: &JointLanes<T::Store>, t: &Frame<T>, probe: &Probe) -> 
         v[1] - w * sy + (uz * sx - ux * sz),
         v[2] - w * sz + (ux * sy - uy * sx),
     ];
-    let ac = [0, 1, 2].map(|i| local[i] - T::load(&j.ca[i]));
-    let cab = j.cab.map(|c| T::load(&c));
+    let ac = [
+        local[0] - T::load(&j.ca[0]),
+        local[1] - T::load(&j.ca[1]),
+        local[2] - T::load(&j.ca[2]),
+    ];
+    let cab = [T::load(&j.cab[0]), T::load(&j.cab[1]), T::load(&j.cab[2])];
     let along = ac[0] * cab[0] + ac[1] * cab[1] + ac[2] * cab[2];
     let tt = (along * T::load(&j.inv_l2))
         .max(T::splat(0.0))
         .min(T::splat(1.0));
-    let d = [0, 1, 2].map(|i| ac[i] - cab[i] * tt);
+    let d = [
+        ac[0] - cab[0] * tt,
+        ac[1] - cab[1] * tt,
+        ac[2] - cab[2] * tt,
+    ];
     let d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
     let reach = T::load(&j.cr) + T::splat(probe.radius);
     d2.gt_mask(reach * reach) & j.geom
