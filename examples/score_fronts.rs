@@ -22,75 +22,11 @@ use graspswarm::benchmarks::{by_name, Benchmark, NAMES};
 use graspswarm::mopso::indicators::{hypervolume, igd};
 use graspswarm::mopso::{Driver, Problem, Smpso, Termination};
 
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(|a, b| a.total_cmp(b));
-    let n = v.len();
-    if n == 0 {
-        return f64::NAN;
-    }
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        (v[n / 2 - 1] + v[n / 2]) / 2.0
-    }
+fn median(v: Vec<f64>) -> f64 {
+    graspswarm::math::stats::median(&v)
 }
 
-/// Two-sided p-value of the Mann-Whitney U test (normal approximation with tie and
-/// continuity corrections, as `scipy.stats.mannwhitneyu` for samples of more than 8).
-fn mann_whitney(a: &[f64], b: &[f64]) -> f64 {
-    let (n1, n2) = (a.len() as f64, b.len() as f64);
-    if a.is_empty() || b.is_empty() {
-        return f64::NAN;
-    }
-    let mut all: Vec<(f64, usize)> = a
-        .iter()
-        .map(|v| (*v, 0))
-        .chain(b.iter().map(|v| (*v, 1)))
-        .collect();
-    all.sort_by(|x, y| x.0.total_cmp(&y.0));
-    let (mut rank_a, mut ties, mut i) = (0.0, 0.0, 0);
-    while i < all.len() {
-        let mut j = i;
-        while j + 1 < all.len() && all[j + 1].0 == all[i].0 {
-            j += 1;
-        }
-        let t = (j - i + 1) as f64;
-        let rank = (i + j) as f64 / 2.0 + 1.0;
-        rank_a += rank * all[i..=j].iter().filter(|x| x.1 == 0).count() as f64;
-        ties += t * t * t - t;
-        i = j + 1;
-    }
-    let u = rank_a - n1 * (n1 + 1.0) / 2.0;
-    let n = n1 + n2;
-    let sd = (n1 * n2 / 12.0 * ((n + 1.0) - ties / (n * (n - 1.0)))).sqrt();
-    if sd == 0.0 {
-        return 1.0;
-    }
-    let z = ((u - n1 * n2 / 2.0).abs() - 0.5).max(0.0) / sd;
-    erfc(z / std::f64::consts::SQRT_2)
-}
-
-/// Complementary error function (Numerical Recipes' `erfcc`, relative error below 1.2e-7).
-fn erfc(x: f64) -> f64 {
-    let z = x.abs();
-    let t = 1.0 / (1.0 + 0.5 * z);
-    let r = t
-        * (-z * z - 1.265_512_23
-            + t * (1.000_023_68
-                + t * (0.374_091_96
-                    + t * (0.096_784_18
-                        + t * (-0.186_288_06
-                            + t * (0.278_868_07
-                                + t * (-1.135_203_98
-                                    + t * (1.488_515_87
-                                        + t * (-0.822_152_23 + t * 0.170_872_77)))))))))
-            .exp();
-    if x >= 0.0 {
-        r
-    } else {
-        2.0 - r
-    }
-}
+use graspswarm::math::stats::mann_whitney;
 
 /// `better`, `worse` (the medians differ that way with p < 0.05) or `same`.
 fn verdict(ours: &[f64], theirs: &[f64], higher_is_better: bool) -> (f64, &'static str) {

@@ -3,7 +3,7 @@
 use anyhow::{bail, Context as _, Result};
 use clap::{Args, ValueEnum};
 use graspswarm::db::Database;
-use graspswarm::grasp::{ContactMode, WristMode};
+use graspswarm::grasp::{ContactMode, Feasibility, WristMode};
 use graspswarm::math::{UnitVec3, Vec3};
 use graspswarm::mopso::{Method, Solution};
 use graspswarm::plan::Planner;
@@ -55,6 +55,16 @@ pub enum ContactArg {
     /// Fingers close to first touch.
     Close,
     /// Fingertips where the joint angles put them (the paper).
+    Paper,
+}
+
+/// Which grasps are feasible.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FeasibilityArg {
+    /// At least 3 fingertip contacts and no other link touching (the project's rule).
+    Strict,
+    /// The paper's rule: the fingertips in contact make the polygon, other links may touch.
     Paper,
 }
 
@@ -112,6 +122,10 @@ pub struct PlanArgs {
     /// Contact mode: close (fingers close to first touch) or paper (fingertips as placed).
     #[arg(long, value_enum, default_value_t = ContactArg::Close)]
     contact_mode: ContactArg,
+    /// Which grasps are feasible: strict (at least 3 fingertip contacts, no other link
+    /// touching) or paper (other links may touch, as the paper's planner allows).
+    #[arg(long, value_enum, default_value_t = FeasibilityArg::Strict)]
+    feasibility: FeasibilityArg,
     /// Seed.
     #[arg(long, default_value_t = 1)]
     seed: u64,
@@ -246,6 +260,10 @@ pub fn run(args: PlanArgs) -> Result<()> {
         .method(args.algorithm.method())
         .wrist(wrist)
         .contacts(contacts)
+        .feasibility(match args.feasibility {
+            FeasibilityArg::Strict => Feasibility::Strict,
+            FeasibilityArg::Paper => Feasibility::Paper,
+        })
         .tasks(tasks)
         .particles(args.particles)
         .iterations(args.iterations)

@@ -25,7 +25,8 @@
 //!
 //! **Objectives** (minimised): any quality metric; a higher-is-better metric is negated.
 //! **Constraints:** at least `min_contacts` fingertip contacts, no penetration, no contact but
-//! fingertips, and every objective defined. The violation is graded: the gaps of the fingertips
+//! fingertips ([`Feasibility::Strict`]; [`Feasibility::Paper`] lets other links touch, as the
+//! paper's planner does), and every objective defined. The violation is graded: the gaps of the fingertips
 //! nearest to touching, the depth of every penetration, 1 mm per other touching link, and
 //! 0.1 mm per undefined objective, and, when a metric finds the task wrenches cannot be
 //! resisted, up to 0.1 mm more by how far the contacts are from resisting them
@@ -50,6 +51,7 @@ use crate::quality::{
 };
 use nalgebra as na;
 use rand::RngExt;
+use serde::{Deserialize, Serialize};
 
 /// How the wrist is placed.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -111,6 +113,22 @@ pub enum ContactMode {
     Close,
 }
 
+/// Which grasps are feasible, beyond "nothing penetrates the object" and "every objective is
+/// defined".
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Feasibility {
+    /// The project's rule: at least `min_contacts` fingertip contacts, and no link but a
+    /// fingertip touches the object.
+    #[default]
+    Strict,
+    /// The paper's rule as it states it: the fingertips in contact make the polygon whose
+    /// stability is the fitness (at least `min_contacts` of them for it to be defined), a
+    /// finger that enters the object is regenerated, and other links touching the surface
+    /// are "not a condition" (Walha et al. 2012, Section 4).
+    Paper,
+}
+
 /// Settings of a grasp problem.
 #[derive(Debug, Clone)]
 pub struct GraspSettings {
@@ -124,6 +142,8 @@ pub struct GraspSettings {
     pub tasks: TaskSet,
     /// Minimum fingertip contacts.
     pub min_contacts: usize,
+    /// Which grasps are feasible.
+    pub feasibility: Feasibility,
     /// Contact tolerance (m).
     pub tolerance: Real,
     /// Distal reach of the grasp centre in the palm frame (m).
@@ -199,6 +219,7 @@ impl Default for GraspSettings {
             objectives: vec![Metric::Stability, Metric::Mngf],
             tasks: TaskSet::Gravity6,
             min_contacts: 3,
+            feasibility: Feasibility::Strict,
             tolerance: 1e-3,
             reach: 0.08,
             clearance: 0.02,
@@ -607,7 +628,10 @@ impl GraspProblem {
         };
         let r = &ws.report;
         let mut violation = r.penetrations.iter().map(|h| -h.gap).sum::<Real>();
-        violation += LINK_CONTACT * r.link_contacts.len() as Real;
+        let strict = self.settings.feasibility == Feasibility::Strict;
+        if strict {
+            violation += LINK_CONTACT * r.link_contacts.len() as Real;
+        }
         let have = r.contacts.len();
         if have < self.settings.min_contacts {
             // The gaps of the fingertips nearest to touching.
@@ -616,7 +640,7 @@ impl GraspProblem {
             violation += sum + 1e-4;
         }
         let mut unresisted = false;
-        let clean = r.is_clean();
+        let clean = r.penetrations.is_empty() && (!strict || r.link_contacts.is_empty());
         for (k, q) in self.metrics.iter().enumerate() {
             let v = if have == 0 {
                 MetricValue::none(Status::NotApplicable)

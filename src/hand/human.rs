@@ -41,12 +41,24 @@
 //! the palm plane, its pad turned to face the fingers (opposition). The palm is a box spanning
 //! `x in [0, 0.316], y in [-0.21, 0.19], z in [-0.084, 0.042]` hand lengths.
 //!
-//! # Joint limits (the paper's Table 2, degrees)
-//! The source's column labels and its DH Table 1 are garbled. We read Table 2 as the usual
-//! human ranges it reproduces: long fingers abduction [-15, 15], MCP [0, 90], PIP [0, 110],
-//! DIP [0, 90]; thumb CMC abduction [-30, 30], CMC flexion [0, 50], MCP [0, 80], IP [0, 90].
-//! With PIP = 1.5 DIP the effective range of the driven DIP variable is the intersection that
-//! keeps both joints within limits: [0, 73.33] for the long fingers, [0, 53.33] for the thumb.
+//! # Joint limits: the paper's Table 2 as printed (degrees)
+//!
+//! | finger | distal | intermediate | proximal | pivot |
+//! |---|---|---|---|---|
+//! | thumb | -10..30 | 0..60 | 0..90 | -10..100 |
+//! | index | -30..90 | 0..110 | 0..90 | -20..10 |
+//! | middle | -30..90 | 0..110 | 0..90 | -15..15 |
+//! | ring | -30..90 | 0..110 | 0..90 | -10..20 |
+//! | little | -30..90 | 0..110 | 0..90 | -10..40 |
+//!
+//! Distal, intermediate and proximal are the DIP, PIP and MCP flexions of a long finger (the
+//! thumb's IP, MCP and CMC flexion); the pivot is the abduction at the MCP (the thumb's CMC),
+//! positive toward the little finger's side (+y of the palm), so that each finger's larger
+//! range is the way it spreads (the index toward the thumb, the ring and little fingers
+//! away). With PIP = 1.5 DIP the driven DIP variable takes the range that keeps both joints
+//! within their limits: [0, 73.33] for the long fingers (a negative DIP would bend the PIP
+//! backwards), [0, 30] for the thumb (its MCP within [0, 45]). `graspswarm hand show human`
+//! prints the result.
 //!
 //! # Collision geometry and fingertips
 //! Each phalanx is a capsule along its segment (radii 11-7 mm, thinner distally and for the
@@ -86,7 +98,18 @@ struct FingerSpec {
     radii: [f64; 3],
 }
 
-const FINGER_LIMITS: [[f64; 2]; 4] = [[-15.0, 15.0], [0.0, 90.0], [0.0, 110.0], [0.0, 90.0]];
+/// A long finger's limits (degrees) but its pivot's: proximal, intermediate, distal.
+const FLEXION_LIMITS: [[f64; 2]; 3] = [[0.0, 90.0], [0.0, 110.0], [-30.0, 90.0]];
+
+/// A long finger's limits: its pivot's range, then [`FLEXION_LIMITS`].
+const fn finger_limits(pivot: [f64; 2]) -> [[f64; 2]; 4] {
+    [
+        pivot,
+        FLEXION_LIMITS[0],
+        FLEXION_LIMITS[1],
+        FLEXION_LIMITS[2],
+    ]
+}
 
 fn specs() -> [FingerSpec; 5] {
     [
@@ -95,7 +118,7 @@ fn specs() -> [FingerSpec; 5] {
             seg: [0.251, 0.196, 0.158],
             base: [0.105, -0.147, 0.0],
             base_rpy_deg: [-60.0, -20.0, -45.0],
-            limits: [[-30.0, 30.0], [0.0, 50.0], [0.0, 80.0], [0.0, 90.0]],
+            limits: [[-10.0, 100.0], [0.0, 90.0], [0.0, 60.0], [-10.0, 30.0]],
             radii: [0.011, 0.010, 0.009],
         },
         FingerSpec {
@@ -103,7 +126,7 @@ fn specs() -> [FingerSpec; 5] {
             seg: [0.245, 0.143, 0.097],
             base: [0.374, -0.025 / HAND_LENGTH, 0.0],
             base_rpy_deg: [0.0; 3],
-            limits: FINGER_LIMITS,
+            limits: finger_limits([-20.0, 10.0]),
             radii: [0.0095, 0.0085, 0.0075],
         },
         FingerSpec {
@@ -111,7 +134,7 @@ fn specs() -> [FingerSpec; 5] {
             seg: [0.277, 0.170, 0.108],
             base: [0.373, -0.006 / HAND_LENGTH, 0.0],
             base_rpy_deg: [0.0; 3],
-            limits: FINGER_LIMITS,
+            limits: finger_limits([-15.0, 15.0]),
             radii: [0.0095, 0.0085, 0.0075],
         },
         FingerSpec {
@@ -119,7 +142,7 @@ fn specs() -> [FingerSpec; 5] {
             seg: [0.259, 0.165, 0.107],
             base: [0.336, 0.012 / HAND_LENGTH, 0.0],
             base_rpy_deg: [0.0; 3],
-            limits: FINGER_LIMITS,
+            limits: finger_limits([-10.0, 20.0]),
             radii: [0.009, 0.008, 0.007],
         },
         FingerSpec {
@@ -127,7 +150,7 @@ fn specs() -> [FingerSpec; 5] {
             seg: [0.206, 0.117, 0.093],
             base: [0.295, 0.028 / HAND_LENGTH, 0.0],
             base_rpy_deg: [0.0; 3],
-            limits: FINGER_LIMITS,
+            limits: finger_limits([-10.0, 40.0]),
             radii: [0.008, 0.007, 0.0065],
         },
     ]
@@ -246,12 +269,59 @@ mod tests {
         assert_eq!(h.joint_count(), 20);
         let dip = &h.dofs()[h.dof_index("index_dip").unwrap()];
         assert!((dip.max - deg(110.0 / 1.5)).abs() < 1e-12);
+        assert!(
+            dip.min.abs() < 1e-12,
+            "a negative DIP would bend the PIP backwards"
+        );
+        // The thumb's IP within its own [-10, 30] and its MCP (1.5 IP) within [0, 60].
         let ip = &h.dofs()[h.dof_index("thumb_ip").unwrap()];
-        assert!((ip.max - deg(80.0 / 1.5)).abs() < 1e-12);
+        assert!((ip.max - deg(30.0)).abs() < 1e-12 && ip.min.abs() < 1e-12);
         assert!(
             h.dof_index("index_pip").is_none(),
             "PIP is coupled, not driven"
         );
+    }
+
+    /// Every joint's limits are the paper's Table 2 as printed (degrees), typed here from the
+    /// paper: distal, intermediate, proximal, pivot.
+    #[test]
+    fn joint_limits_are_table_2_as_printed() {
+        let table: [(&str, [[f64; 2]; 4]); 5] = [
+            (
+                "thumb",
+                [[-10.0, 30.0], [0.0, 60.0], [0.0, 90.0], [-10.0, 100.0]],
+            ),
+            (
+                "index",
+                [[-30.0, 90.0], [0.0, 110.0], [0.0, 90.0], [-20.0, 10.0]],
+            ),
+            (
+                "middle",
+                [[-30.0, 90.0], [0.0, 110.0], [0.0, 90.0], [-15.0, 15.0]],
+            ),
+            (
+                "ring",
+                [[-30.0, 90.0], [0.0, 110.0], [0.0, 90.0], [-10.0, 20.0]],
+            ),
+            (
+                "little",
+                [[-30.0, 90.0], [0.0, 110.0], [0.0, 90.0], [-10.0, 40.0]],
+            ),
+        ];
+        let h = human_hand();
+        for (f, (name, rows)) in h.fingers().iter().zip(table) {
+            assert_eq!(f.name, name);
+            // The chain runs pivot, proximal, intermediate, distal.
+            for (j, row) in f.joints.iter().zip([rows[3], rows[2], rows[1], rows[0]]) {
+                assert!(
+                    (j.min - deg(row[0])).abs() < 1e-12 && (j.max - deg(row[1])).abs() < 1e-12,
+                    "{}: {} {} against {row:?}",
+                    j.name,
+                    j.min.to_degrees(),
+                    j.max.to_degrees()
+                );
+            }
+        }
     }
 
     #[test]

@@ -12,6 +12,7 @@
 use nalgebra as na;
 
 pub(crate) mod lanes;
+pub mod stats;
 
 #[cfg(test)]
 pub(crate) use lanes::skip_without_simd;

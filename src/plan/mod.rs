@@ -37,7 +37,7 @@ pub use records::{archive_records, brief_record, full_record, history_row, why_i
 use crate::db::StoreSummary;
 use crate::db::{Database, GraspRecord, HandRecord, HistoryRow, ObjectRecord, RunRecord};
 use crate::error::{Error, Result};
-use crate::grasp::{ContactMode, GraspProblem, GraspSettings, WristMode};
+use crate::grasp::{ContactMode, Feasibility, GraspProblem, GraspSettings, WristMode};
 use crate::hand::Hand;
 use crate::math::Real;
 pub use crate::mopso::Method;
@@ -164,6 +164,11 @@ impl<'o> Planner<'o> {
         self.settings.contacts = contacts;
         self
     }
+    /// Which grasps are feasible: the project's strict rule (default) or the paper's.
+    pub fn feasibility(mut self, feasibility: Feasibility) -> Self {
+        self.settings.feasibility = feasibility;
+        self
+    }
     /// The task wrenches of the force metrics.
     pub fn tasks(mut self, tasks: TaskSet) -> Self {
         self.settings.tasks = tasks;
@@ -267,6 +272,7 @@ impl<'o> Planner<'o> {
                 "objectives": self.settings.objectives, "tasks": self.settings.tasks,
                 "wrist": format!("{:?}", self.settings.wrist),
                 "contacts": format!("{:?}", self.settings.contacts),
+                "feasibility": self.settings.feasibility,
                 "threads": self.threads,
             })
             .to_string()
