@@ -88,9 +88,11 @@ fn main() {
         "grasp", "stability", "stab ns", "mngf g6 (N)", "status", "mngf1 us", "g6 us"
     );
     for (name, at) in [
-        ("sphere", [0.08, 0.0, 0.07]),
-        ("cube", [0.14, 0.0, 0.07]),
-        ("barrel", [0.08, 0.0, 0.08]),
+        // Placements where closing touches with every fingertip but, on the small sphere, the
+        // thumb's (tests/closing.rs).
+        ("sphere", [0.075, 0.01, 0.08]),
+        ("cube", [0.075, 0.0, 0.095]),
+        ("barrel", [0.09, 0.0, 0.09]),
     ] {
         let obj = Object::builtin(name)
             .unwrap()
@@ -111,7 +113,7 @@ fn main() {
             )
             .unwrap();
         let contacts = detect_contacts(&hand, &frames, &obj, &ContactOptions::default()).contacts;
-        assert_eq!(contacts.len(), 5);
+        assert!(contacts.len() >= 4, "{name}: {} contacts", contacts.len());
         let ctx = GraspContext::new(obj.center_of_mass(), obj.torque_scale())
             .with_mass(obj.mass(), &TaskSet::Gravity6);
         report(name, &contacts, &ctx, out.as_deref());

@@ -15,7 +15,7 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use graspswarm::grasp::{ContactMode, Feasibility, GraspProblem, GraspSettings};
+use graspswarm::grasp::{ContactMode, Feasibility, GraspProblem, GraspSettings, PAD_FACING};
 use graspswarm::hand::human::human_hand;
 use graspswarm::mopso::indicators::hypervolume;
 use graspswarm::mopso::{
@@ -53,6 +53,15 @@ fn problem(
     feasibility: Feasibility,
     objectives: &[&str],
 ) -> GraspProblem {
+    problem_with(object, mode, (feasibility, Some(PAD_FACING)), objectives)
+}
+
+fn problem_with(
+    object: &str,
+    mode: ContactMode,
+    (feasibility, pad_facing): (Feasibility, Option<f64>),
+    objectives: &[&str],
+) -> GraspProblem {
     // The paper's setup approaches from straight above; the extension uses `plan`'s default
     // (45 degrees from above, where the cube has feasible grasps; straight down the barrel).
     let object = Object::builtin(object).unwrap();
@@ -67,6 +76,7 @@ fn problem(
     let settings = GraspSettings {
         contacts: mode,
         feasibility,
+        pad_facing,
         wrist,
         objectives: objectives.iter().map(|s| s.parse().unwrap()).collect(),
         ..defaults
@@ -173,6 +183,47 @@ fn main() {
             }
         };
         writeln!(md, "| {object} | {} | {} | {p:.3} | {q:.3} |", m(a), m(b)).unwrap();
+    }
+    writeln!(md, "\nThe paper's rule with a fingertip touching on any side (no pad check): the runs that end with a grasp, and of the fingertip contacts of the {SEEDS} final grasps, how many lie more than 90 and more than 120 degrees from the pad's normal (the angle between it and the direction into the surface).\n").unwrap();
+    writeln!(
+        md,
+        "| object | feasible at 50 | contacts | beyond 90 deg | beyond 120 deg |"
+    )
+    .unwrap();
+    writeln!(md, "|---|---|---|---|---|").unwrap();
+    for object in ["sphere", "cube", "barrel"] {
+        let p = problem_with(
+            object,
+            ContactMode::Paper,
+            (Feasibility::Paper, None),
+            &["stability"],
+        );
+        let (mut feasible, mut angles) = (0, Vec::new());
+        for seed in 1..=SEEDS {
+            let (_, r) =
+                Driver::new(Termination::iterations(50)).run(&Pso::default(), &p, seed, &mut []);
+            let mut ws = p.new_workspace();
+            let g = p.grasp(&r.archive[0].x, &mut ws);
+            feasible += usize::from(g.violation <= 0.0);
+            let pose = graspswarm::hand::HandPose {
+                dofs: g.dofs.clone(),
+                wrist: g.wrist,
+            };
+            let frames = p.hand().forward(&pose).unwrap();
+            for c in &g.contacts {
+                let pad = frames.fingertips()[c.finger].normal;
+                angles.push(pad.dot(&c.normal).clamp(-1.0, 1.0).acos().to_degrees());
+            }
+        }
+        let beyond = |a: f64| angles.iter().filter(|x| **x > a).count();
+        writeln!(
+            md,
+            "| {object} | {feasible}/{SEEDS} | {} | {} | {} |",
+            angles.len(),
+            beyond(90.0),
+            beyond(120.0)
+        )
+        .unwrap();
     }
     writeln!(
         md,

@@ -399,6 +399,8 @@ fn plan_bad_settings_give_one_line_errors() {
         "invalid settings: a grasp problem needs at least one objective",
     );
     assert_one_line_error(&plan(&["--tasks", "ball:10001"]), "N <= 10000");
+    // Fewer than the 12 signed axes would leave a direction of force or torque out.
+    assert_one_line_error(&plan(&["--tasks", "ball:11"]), "12 <= N");
 }
 
 #[cfg(feature = "qhull")]
@@ -447,12 +449,19 @@ fn plan_without_a_feasible_grasp_says_why() {
         assert_eq!(code, 0, "{err}");
         out
     };
-    // Two particles, one iteration, the fingertips where the joint angles put them: a single
-    // fingertip touches. (Closing fingers start from the open hand, which touches with all
-    // five.)
+    // Two particles, one iteration, the fingertips where the joint angles put them: fewer
+    // than three fingertips touch. (Closing fingers start from the open hand, which touches
+    // with all five.)
     let out = plan(&["--particles", "2", "--seed", "5", "--contact-mode", "paper"]);
     assert!(out.contains("(0 feasible)"), "{out}");
-    assert!(out.contains("no feasible grasp: the least infeasible is shown (1 fingertip contacts, at least 3 needed;"), "{out}");
+    assert!(
+        out.contains("no feasible grasp: the least infeasible is shown ("),
+        "{out}"
+    );
+    assert!(
+        out.contains(" fingertip contacts, at least 3 needed;"),
+        "{out}"
+    );
     // It suggests what else to try: the searched wrist from a fixed one, and back.
     assert!(out.contains("try other seeds (--seed), other approaches (--approach) or the searched wrist (--wrist free)"), "{out}");
     let out = plan(&["--particles", "2", "--seed", "3", "--wrist", "free"]);

@@ -11,11 +11,9 @@ mkdir -p "$out"
 db="${TMPDIR:-/tmp}/graspswarm-walha2012-$$.db"
 rm -f "$db"*
 run=0
-# The paper's planner as it states it (--feasibility paper); seed 1, and for the cube seed 3,
-# the first seed whose run ends with a grasp (README).
+# The paper's planner as it states it (--feasibility paper), seed 1.
 for object in sphere cube barrel; do
   seed=1
-  if [ $object = cube ]; then seed=3; fi
   $gs plan --quiet --db "$db" --object $object --algorithm pso --objectives stability \
     --contact-mode paper --feasibility paper --approach 0,0,-1 --particles 100 --iterations 50 \
     --seed $seed >/dev/null

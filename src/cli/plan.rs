@@ -230,8 +230,9 @@ pub fn run(args: PlanArgs) -> Result<()> {
     let objectives = parse_objectives(&args.objectives)?;
     let Some(tasks) = TaskSet::parse(&args.tasks) else {
         bail!(
-            "unknown task set '{}' (expected gravity, gravity6 or ball:N with 1 <= N <= {})",
+            "unknown task set '{}' (expected gravity, gravity6 or ball:N with {} <= N <= {})",
             args.tasks,
+            TaskSet::MIN_BALL,
             TaskSet::MAX_BALL
         );
     };

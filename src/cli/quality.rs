@@ -28,8 +28,9 @@ pub struct QualityArgs {
 pub fn run(args: QualityArgs) -> Result<()> {
     let Some(tasks) = TaskSet::parse(&args.tasks) else {
         bail!(
-            "unknown task set '{}' (expected gravity, gravity6 or ball:N with 1 <= N <= {})",
+            "unknown task set '{}' (expected gravity, gravity6 or ball:N with {} <= N <= {})",
             args.tasks,
+            TaskSet::MIN_BALL,
             TaskSet::MAX_BALL
         );
     };

@@ -13,6 +13,12 @@ pub struct ContactOptions {
     pub tolerance: Real,
     /// Contact model given to every fingertip contact.
     pub model: ContactModel,
+    /// Where set, a fingertip touches with its pad only where the pad faces the object: the
+    /// angle between the pad's normal and the direction from the pad's centre to the closest
+    /// surface point at most `acos(pad_facing)` (0: the pad's front half). A fingertip within
+    /// the tolerance whose pad faces away (its back touches) is a touching link, not a
+    /// contact.
+    pub pad_facing: Option<Real>,
 }
 
 impl Default for ContactOptions {
@@ -20,6 +26,7 @@ impl Default for ContactOptions {
         ContactOptions {
             tolerance: 1e-3,
             model: ContactModel::Hard,
+            pad_facing: None,
         }
     }
 }
@@ -114,6 +121,9 @@ pub(crate) struct FingerReport {
     pub contact: Option<Contact>,
     /// The pad's penetration, when it is deeper than the tolerance.
     pub tip_penetration: Option<LinkHit>,
+    /// The fingertip within the tolerance with its pad facing away
+    /// ([`ContactOptions::pad_facing`]): a touch, not a contact.
+    pub tip_touch: Option<LinkHit>,
     /// The finger's links (not its pad) deeper than the tolerance.
     pub penetrations: Vec<LinkHit>,
     /// The finger's links touching the surface within the tolerance.
@@ -131,7 +141,7 @@ fn detect_tip(
     // A report without links allocates nothing.
     let mut r = FingerReport::default();
     detect_tip_into(hand, frames, object, opts, fi, &mut r);
-    (r.tip_gap, r.contact, r.tip_penetration)
+    (r.tip_gap, r.contact, r.tip_penetration.or(r.tip_touch))
 }
 
 /// [`detect_tip`] written into `report`'s pad fields in place (most pads are free: two
@@ -152,8 +162,15 @@ fn detect_tip_into(
     report.tip_gap = gap;
     report.contact = None;
     report.tip_penetration = None;
+    report.tip_touch = None;
+    let faces = |cos: Real| tip.normal.dot(&-s.normal) >= cos;
     if gap < -tol {
         report.tip_penetration = Some(LinkHit {
+            link: LinkId::Fingertip { finger: fi },
+            gap,
+        });
+    } else if gap <= tol && !opts.pad_facing.is_none_or(faces) {
+        report.tip_touch = Some(LinkHit {
             link: LinkId::Fingertip { finger: fi },
             gap,
         });
@@ -363,6 +380,9 @@ impl ContactReport {
             if let Some(h) = f.tip_penetration {
                 self.penetrations.push(h);
             }
+            if let Some(h) = f.tip_touch {
+                self.link_contacts.push(h);
+            }
         }
         // Mostly empty: skip the calls (assembling was 3% of a paper PSO run).
         let add = |to: &mut Vec<LinkHit>, from: &[LinkHit]| {
@@ -397,7 +417,12 @@ pub fn detect_fingertips_into(
         let (gap, contact, hit) = detect_tip(hand, frames, object, opts, fi);
         out.fingertip_gaps.push(gap);
         out.contacts.extend(contact);
-        out.penetrations.extend(hit);
+        // A penetration, or a fingertip whose back touches.
+        match hit {
+            Some(h) if h.gap < -opts.tolerance => out.penetrations.push(h),
+            Some(h) => out.link_contacts.push(h),
+            None => {}
+        }
     }
 }
 
@@ -435,6 +460,48 @@ pub fn detect_contacts_into(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A ball that touches the index fingertip on its pad, then on its back (the nail side):
+    /// with `pad_facing` the first is a contact and the second a touching fingertip (a link
+    /// touch, not a contact); without it both are contacts. Angles measured by hand: the pad
+    /// faces +z at the zero pose, so the ball above the pad is at 0 degrees and below it at
+    /// 180.
+    #[test]
+    fn the_back_of_a_fingertip_is_no_contact_where_pads_must_face() {
+        use crate::hand::human::human_hand;
+        use crate::math::Iso3;
+        let hand = human_hand();
+        let frames = hand
+            .forward(&hand.zero_pose())
+            .unwrap_or_else(|e| panic!("{e}"));
+        let tip = frames.fingertips()[1];
+        let r_tip = hand.fingers()[1].tip.radius;
+        let ball = |side: Real| {
+            // The 5 cm sphere, 0.5 mm from the pad's sphere on the given side of the pad.
+            let at = tip.point + tip.normal * side * (r_tip + 0.025 + 0.0005);
+            Object::builtin("sphere")
+                .unwrap_or_else(|e| panic!("{e}"))
+                .with_pose(Iso3::translation(at.x, at.y, at.z))
+        };
+        let facing = ContactOptions {
+            pad_facing: Some(0.0),
+            ..Default::default()
+        };
+        for (side, faces) in [(1.0, true), (-1.0, false)] {
+            let obj = ball(side);
+            let any = detect_contacts(&hand, &frames, &obj, &ContactOptions::default());
+            assert!(any.contacts.iter().any(|c| c.finger == 1), "side {side}");
+            let r = detect_contacts(&hand, &frames, &obj, &facing);
+            let touches =
+                (r.link_contacts.iter()).any(|h| h.link == LinkId::Fingertip { finger: 1 });
+            assert_eq!(
+                r.contacts.iter().any(|c| c.finger == 1),
+                faces,
+                "side {side}"
+            );
+            assert_eq!(touches, !faces, "side {side}: {:?}", r.link_contacts);
+        }
+    }
 
     #[test]
     fn per_finger_reports_assemble_into_the_whole_hands() {

@@ -144,6 +144,10 @@ pub struct GraspSettings {
     pub min_contacts: usize,
     /// Which grasps are feasible.
     pub feasibility: Feasibility,
+    /// In `paper` mode, a fingertip touches only where its pad faces the object: the cosine
+    /// of the largest angle between the pad's normal and the direction into the surface
+    /// ([`PAD_FACING`] by default; `None`, any side of the fingertip).
+    pub pad_facing: Option<Real>,
     /// Contact tolerance (m).
     pub tolerance: Real,
     /// Distal reach of the grasp centre in the palm frame (m).
@@ -220,6 +224,7 @@ impl Default for GraspSettings {
             tasks: TaskSet::Gravity6,
             min_contacts: 3,
             feasibility: Feasibility::Strict,
+            pad_facing: Some(PAD_FACING),
             tolerance: 1e-3,
             reach: 0.08,
             clearance: 0.02,
@@ -459,9 +464,15 @@ impl GraspProblem {
     }
 
     /// Contact detection at the problem's tolerance.
+    /// Detection's options: in `paper` mode a fingertip counts as a contact only where its
+    /// pad faces the object ([`GraspSettings::pad_facing`]).
     fn contact_options(&self) -> ContactOptions {
         ContactOptions {
             tolerance: self.settings.tolerance,
+            pad_facing: self
+                .settings
+                .pad_facing
+                .filter(|_| self.settings.contacts == ContactMode::Paper),
             ..Default::default()
         }
     }
@@ -815,6 +826,11 @@ impl Problem for GraspProblem {
 /// a task it cannot resist, fingers that could not close); such a grasp is compared by its
 /// violation only.
 pub const UNDEFINED: Real = 1e3;
+
+/// `paper` mode's bound on a fingertip contact's angle: the cosine of the largest angle
+/// between the pad's normal and the direction into the object at the contact, 90 degrees (the
+/// surface lies in front of the pad's plane). The back of a fingertip touching is no contact.
+pub const PAD_FACING: Real = 0.0;
 
 /// The violation a touching link other than a fingertip adds (m): more than undefined
 /// objectives and the grading together.

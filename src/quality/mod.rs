@@ -138,12 +138,18 @@ impl TaskSet {
     /// about a second per grasp).
     pub const MAX_BALL: usize = 10_000;
 
-    /// Parse `gravity`, `gravity6` or `ball:N` (`1 <= N <=` [`TaskSet::MAX_BALL`]).
+    /// The fewest wrenches `ball:N` may ask for: the 12 signed axes, so that the set spans
+    /// every direction of force and torque.
+    pub const MIN_BALL: usize = 12;
+
+    /// Parse `gravity`, `gravity6` or `ball:N` ([`TaskSet::MIN_BALL`] `<= N <=`
+    /// [`TaskSet::MAX_BALL`]).
     ///
     /// ```
     /// use graspswarm::quality::TaskSet;
     /// assert_eq!(TaskSet::parse("ball:12"), Some(TaskSet::Ball(12)));
     /// assert_eq!(TaskSet::parse("ball:0"), None);
+    /// assert_eq!(TaskSet::parse("ball:11"), None); // would leave an axis out
     /// assert_eq!(TaskSet::parse("ball:100000000000"), None);
     /// ```
     pub fn parse(s: &str) -> Option<TaskSet> {
@@ -153,7 +159,7 @@ impl TaskSet {
             _ => s
                 .strip_prefix("ball:")
                 .and_then(|n| n.parse::<usize>().ok())
-                .filter(|n| (1..=Self::MAX_BALL).contains(n))
+                .filter(|n| (Self::MIN_BALL..=Self::MAX_BALL).contains(n))
                 .map(TaskSet::Ball),
         }
     }

@@ -1,9 +1,11 @@
-//! The polygon stability index of Kim, Lee and Lee (2001), used as fitness by Walha, Bezine
-//! and Alimi (2012, eq. 7).
+//! The polygon stability index of Kim, Oh, Yi and Suh (2001), "Optimal grasping based on
+//! non-dimensionalized performance indices", Proc. IEEE/RSJ IROS 2001, pp. 949-956, used as
+//! fitness by Walha, Bezine and Alimi (2012, eq. 7).
 //!
 //! The contact points are projected onto their least-squares plane (through the centroid,
-//! normal to the covariance's smallest-eigenvalue eigenvector), ordered by angle around the
-//! centroid, and the internal angles `theta_i` (degrees) of that polygon are taken. With
+//! normal to the covariance's smallest-eigenvalue eigenvector; where that eigenvalue is not
+//! single, a plane chosen from the points, so that the index is invariant under rigid
+//! motions), ordered by angle around the centroid, and the internal angles `theta_i` (degrees) of that polygon are taken. With
 //! `theta_bar = 180 (n - 2) / n` (the regular polygon's angle) and
 //! `theta_max = (n - 2)(180 - theta_bar) + 2 theta_bar` (the sum for the most degenerate
 //! polygon, all angles 180 but two of 0),
@@ -12,8 +14,9 @@
 //!
 //! in [0, 1], 0 for a regular polygon (and any equiangular one, a rectangle included). An
 //! ordering by angle around the centroid can be non-convex; its reflex angles may push the
-//! sum past `theta_max`, and `Q` is then reported as 1. Fewer than 3 distinct points, or
-//! collinear points, are `NotApplicable`.
+//! sum past `theta_max`, and `Q` is then reported as 1. Fewer than 3 distinct points,
+//! collinear points, or two points that project onto one (an octahedron's opposite vertices
+//! on a plane through two others) are `NotApplicable`.
 //!
 //! ```
 //! use graspswarm::math::Vec3;
@@ -164,6 +167,30 @@ fn diamond_angle(x: Real, y: Real) -> Real {
     }
 }
 
+/// [`stability_index`]'s plane normal where the covariance has no single smallest
+/// eigenvalue (see there); `x` only for points all at the centroid, which the caller refuses
+/// before.
+fn fallback_normal(points: &[Vec3], c: &Vec3, cov: &Sym3, ev: &[Real; 3]) -> Vec3 {
+    let scale = ev[0];
+    let offsets = points.iter().map(|p| p - c);
+    let first_off = |axis: &Vec3| {
+        (offsets.clone())
+            .map(|d| axis.cross(&d))
+            .find(|n| n.norm_squared() > 1e-18 * scale)
+    };
+    let principal = (ev[0] - ev[1] > 1e-6 * ev[0])
+        .then(|| sym_eigenvector(cov, ev[0]))
+        .flatten();
+    let normal = principal.and_then(|u1| first_off(&u1)).or_else(|| {
+        let mut pairs = offsets
+            .clone()
+            .enumerate()
+            .flat_map(|(i, a)| offsets.clone().skip(i + 1).map(move |b| a.cross(&b)));
+        pairs.find(|n| n.norm_squared() > 1e-18 * scale * scale.max(1e-300))
+    });
+    normal.map_or_else(Vec3::x, |n| n.normalize())
+}
+
 /// The stability index of a set of contact points.
 pub fn stability_index(points: &[Vec3]) -> MetricValue {
     let n = points.len();
@@ -185,14 +212,16 @@ pub fn stability_index(points: &[Vec3]) -> MetricValue {
     if ev[0].is_nan() || ev[0] <= 0.0 || ev[1] <= 1e-12 * ev[0] {
         return MetricValue::none(Status::NotApplicable);
     }
-    // The plane normal; when the two smallest eigenvalues coincide, any vector orthogonal
-    // to the principal direction will do.
-    let normal = match sym_eigenvector(&cov, ev[2]) {
-        Some(v) if (ev[1] - ev[2]) > 1e-9 * ev[0] => v,
-        _ => {
-            let u1 = sym_eigenvector(&cov, ev[0]).unwrap_or_else(Vec3::x);
-            super::tangents(&u1).0
-        }
+    // The plane normal. When the two smallest eigenvalues coincide no plane fits best: the
+    // plane through the principal direction and the first point off it (or, when all three
+    // coincide, through the centroid and the first two points not in line with it), chosen
+    // from the points themselves so that the index is invariant under rigid motions.
+    let fitted = sym_eigenvector(&cov, ev[2]).filter(|_| (ev[1] - ev[2]) > 1e-6 * ev[0]);
+    let normal = match fitted {
+        // (Within 1e-6 the eigenvector is not to be trusted: the closed form that computes a
+        // near-double root carries errors of some 1e-8 of the largest eigenvalue.)
+        Some(v) => v,
+        None => fallback_normal(points, &c, &cov, &ev),
     };
     // An in-plane basis: the first point's offset from the centroid (projected), and the
     // normal crossed with it (the index is invariant under rigid motions of the points).
@@ -220,6 +249,18 @@ pub fn stability_index(points: &[Vec3]) -> MetricValue {
         let d = p - c;
         let (x, y) = (d.dot(&u), d.dot(&v));
         *o = (diamond_angle(x, y), x, y);
+    }
+    // Two points that project onto one (in the plane, within 1e-9 of the spread) make no
+    // polygon, whichever order the angles give them: possible on a plane chosen from the
+    // points (the octahedron's opposite vertices), checked there.
+    let near2 = 1e-18 * ev[0];
+    for (i, a) in xy.iter().enumerate().filter(|_| fitted.is_none()) {
+        for b in &xy[i + 1..] {
+            let (dx, dy) = (a.1 - b.1, a.2 - b.2);
+            if dx * dx + dy * dy <= near2 {
+                return MetricValue::none(Status::NotApplicable);
+            }
+        }
     }
     xy.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
     let min_edge2 = 1e-24 * ev[0];
@@ -289,6 +330,84 @@ mod tests {
     use super::*;
     use crate::math::{rpy, Iso3, Point3};
     use proptest::prelude::*;
+
+    /// 1,000 random rigid motions of point sets of 3 to 6 points: random ones in space,
+    /// random planar ones, and sets with no single best-fit plane (the regular tetrahedron and
+    /// octahedron, isotropic; an axis with a ring across it, whose two smallest covariance
+    /// eigenvalues coincide). The index moves by less than 1e-9.
+    #[test]
+    fn invariant_under_rigid_motions() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = crate::math::SwarmRng::seed_from_u64(17);
+        let s = 0.03;
+        let mut sets: Vec<Vec<Vec3>> = vec![
+            vec![
+                Vec3::new(1.0, 1.0, 1.0) * s,
+                Vec3::new(1.0, -1.0, -1.0) * s,
+                Vec3::new(-1.0, 1.0, -1.0) * s,
+                Vec3::new(-1.0, -1.0, 1.0) * s,
+            ],
+            [
+                Vec3::x(),
+                -Vec3::x(),
+                Vec3::y(),
+                -Vec3::y(),
+                Vec3::z(),
+                -Vec3::z(),
+            ]
+            .map(|v| v * s)
+            .to_vec(),
+            [
+                Vec3::new(2.0, 0.0, 0.0),
+                Vec3::new(-2.0, 0.0, 0.0),
+                Vec3::new(0.0, 1.0, 0.0),
+                Vec3::new(0.0, -1.0, 0.0),
+                Vec3::new(0.0, 0.0, 1.0),
+                Vec3::new(0.0, 0.0, -1.0),
+            ]
+            .map(|v| v * s)
+            .to_vec(),
+        ];
+        for k in 3..=6 {
+            for planar in [false, true] {
+                for _ in 0..3 {
+                    let mut v = || Vec3::new(rng.random(), rng.random(), rng.random());
+                    sets.push(
+                        (0..k)
+                            .map(|_| {
+                                let p = v() - Vec3::repeat(0.5);
+                                Vec3::new(p.x, p.y, if planar { 0.0 } else { p.z }) * s
+                            })
+                            .collect(),
+                    );
+                }
+            }
+        }
+        let mut checked = 0;
+        for (i, set) in sets.iter().enumerate() {
+            let q0 = stability_index(set).value;
+            for _ in 0..(1000 / sets.len() + 1) {
+                let iso = Iso3::from_parts(
+                    nalgebra::Translation3::new(rng.random(), rng.random(), rng.random()),
+                    rpy(
+                        6.0 * rng.random::<Real>(),
+                        3.0 * rng.random::<Real>(),
+                        6.0 * rng.random::<Real>(),
+                    ),
+                );
+                let moved: Vec<Vec3> = (set.iter())
+                    .map(|p| (iso * Point3::from(*p)).coords)
+                    .collect();
+                let q = stability_index(&moved).value;
+                match (q0, q) {
+                    (Some(a), Some(b)) => assert!((a - b).abs() < 1e-9, "set {i}: {a} vs {b}"),
+                    (a, b) => assert_eq!(a.is_some(), b.is_some(), "set {i}"),
+                }
+                checked += 1;
+            }
+        }
+        assert!(checked >= 1000);
+    }
 
     fn polygon(n: usize, r: Real) -> Vec<Vec3> {
         (0..n)
