@@ -1,6 +1,7 @@
-//! The Max-Normal-Grasping-Force quality of Liu, Xu, Wang and Li (2004), "Qualitative test and
-//! force optimization of 3-D frictional form-closure grasps using linear programming", IEEE
-//! T-ASE 1(2):146-162, here with the exact (second-order) friction cones.
+//! The Max-Normal-Grasping-Force quality of G. Liu, J. Xu, X. Wang and Z. Li (2004), "On
+//! quality functions for grasp synthesis, fixture planning, and coordinated manipulation",
+//! IEEE Transactions on Automation Science and Engineering 1(2):146-162 (the reference
+//! Walha et al. 2012 give for it), here with the exact (second-order) friction cones.
 //!
 //! For a task wrench `w`, `p(w) = min t` subject to `G f = -w` (the contact forces balance
 //! `w`), every `f_i` in its friction cone (`|f_t| <= mu f_n`; soft fingers also
