@@ -236,6 +236,38 @@ impl QualityMetric for Mngf {
 mod tests {
     use super::*;
 
+    /// Clarabel's statuses as metric statuses: `Solved` is `ok`; `AlmostSolved` (reduced
+    /// accuracy) is `inaccurate` with its value, which the planner uses as it is (the status is
+    /// stored with it); a primal infeasibility is `infeasible`; anything else `inaccurate`
+    /// without a value, which the planner counts as an undefined objective.
+    #[test]
+    fn solver_statuses_become_metric_statuses() {
+        let mut s = clarabel::solver::DefaultSolution::<Real>::new(2, 1);
+        s.x = vec![0.0, 0.75];
+        let cases = [
+            (SolverStatus::Solved, Status::Ok, Some(0.75)),
+            (SolverStatus::AlmostSolved, Status::Inaccurate, Some(0.75)),
+            (SolverStatus::PrimalInfeasible, Status::Infeasible, None),
+            (
+                SolverStatus::AlmostPrimalInfeasible,
+                Status::Infeasible,
+                None,
+            ),
+            (SolverStatus::MaxIterations, Status::Inaccurate, None),
+            (SolverStatus::NumericalError, Status::Inaccurate, None),
+        ];
+        for (solver, status, value) in cases {
+            s.status = solver;
+            let v = outcome(&s, 1);
+            let bits = |x: Option<Real>| x.map(Real::to_bits);
+            assert_eq!(
+                (v.status, bits(v.value)),
+                (status, bits(value)),
+                "{solver:?}"
+            );
+        }
+    }
+
     #[test]
     fn a_zero_task_wrench_needs_no_force_exactly() {
         // Zero gravity: every gravity6 wrench is zero, so p = 0 for any contacts (f = 0),
