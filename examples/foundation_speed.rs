@@ -56,7 +56,9 @@ fn main() {
         20_000,
     );
 
-    let at = Iso3::translation(0.08, 0.0, 0.07);
+    // Where closing the open hand touches the sphere with four fingertips (with Table 2's
+    // limits no placement gives five: tests/closing.rs).
+    let at = Iso3::translation(0.075, 0.01, 0.08);
     let sphere = Object::builtin("sphere").unwrap().with_pose(at);
     let apple = Object::from_mesh_file(
         concat!(env!("CARGO_MANIFEST_DIR"), "/assets/objects/013_apple.stl"),
@@ -81,8 +83,8 @@ fn main() {
         )
         .unwrap();
     assert!(
-        out.iter().all(|o| o.is_fingertip()),
-        "the timed grasp is a five-fingertip grasp: {out:?}"
+        out.iter().filter(|o| o.is_fingertip()).count() >= 4,
+        "the timed grasp touches with four fingertips: {out:?}"
     );
     let copts = ContactOptions::default();
     let mut report = ContactReport::default();
@@ -90,7 +92,7 @@ fn main() {
         || detect_fingertips_into(&hand, &frames, &sphere, &copts, &mut report),
         20_000,
     );
-    assert_eq!(report.contacts.len(), 5);
+    assert!(report.contacts.len() >= 4);
     let tips_mesh = median_ns(
         || detect_fingertips_into(&hand, &frames, &apple, &copts, &mut report),
         2_000,

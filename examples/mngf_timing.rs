@@ -1,6 +1,6 @@
 //! `cargo run --release --example mngf_timing [OUT_DIR]`: stability and mngf with timings
 //! against the targets (stability <= 200 ns for 5 contacts; mngf with one task wrench
-//! <= 100 us, with gravity6 <= 300 us), on the human hand's five-fingertip grasps (closed onto
+//! <= 100 us, with gravity6 <= 300 us), on the human hand's fingertip grasps (closed onto
 //! the sphere, the cube and the barrel) and on two force-closure grasps. With `OUT_DIR`, each
 //! grasp's contacts are written as `<name>.json` for `benches/cvxpy_mngf.py`.
 

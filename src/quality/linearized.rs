@@ -9,7 +9,8 @@
 //! facets as unit outward normals `a` and offsets `b` (`a . w + b = 0` on the facet), and
 //! `epsilon = min_facets (-b)`, the distance from the origin to the nearest facet plane; 0 with
 //! `NotForceClosure` when the origin is not strictly inside (some `-b <= 0`) or the hull is
-//! not full-dimensional.
+//! not full-dimensional. Qhull runs on joggled input (`QJ`, as GraspIt runs it); a Qhull
+//! failure is `Inaccurate` without a value, never 0.
 
 use super::{contact_wrenches, Direction, GraspContext, MetricValue, QualityMetric, Status};
 use crate::contact::Contact;
@@ -47,23 +48,30 @@ pub fn edge_wrenches(contacts: &[Contact], ctx: &GraspContext, edges: usize) -> 
     out
 }
 
-/// The linearised epsilon (0 when not force closure), or `None` if Qhull fails otherwise.
+/// The linearised epsilon (0 when not force closure), or `None` when Qhull fails (an error
+/// status, never a value).
 pub fn epsilon_linearized(contacts: &[Contact], ctx: &GraspContext, edges: usize) -> Option<Real> {
     let pts = edge_wrenches(contacts, ctx, edges);
     if pts.len() < 7 * 6 {
         return Some(0.0);
     }
-    let qh = match qhull::Qh::builder().compute(true).build_managed(6, pts) {
-        Ok(q) => q,
-        // A flat (lower-dimensional) wrench set cannot contain a 6-D ball.
-        Err(_) => return Some(0.0),
-    };
+    let scale = pts.iter().fold(0.0, |m: Real, x| m.max(x.abs()));
+    // Joggled input (`QJ`), as GraspIt runs Qhull: a flat (lower-dimensional) wrench set
+    // gives a hull whose facets pass within rounding of the origin, not an error.
+    let builder = qhull::Qh::builder().compute(true).qhull_args(["QJ"]).ok()?;
+    let qh = builder.build_managed(6, pts).ok()?;
     let mut eps = Real::INFINITY;
     for f in qh.facets() {
         f.normal()?;
         eps = eps.min(-f.offset());
     }
-    Some(if eps.is_finite() { eps.max(0.0) } else { 0.0 })
+    // The joggle moves the points by some 1e-11 of their size: a hull face through the origin
+    // ends that close to it (a flat wrench set, two contacts), which is no ball.
+    Some(if eps.is_finite() && eps > 1e-8 * scale {
+        eps
+    } else {
+        0.0
+    })
 }
 
 impl QualityMetric for EpsilonLinearized {
