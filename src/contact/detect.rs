@@ -130,18 +130,18 @@ pub(crate) struct FingerReport {
     pub link_contacts: Vec<LinkHit>,
 }
 
-/// The pad of finger `fi`: its gap, its contact or its penetration.
+/// The pad of finger `fi`: its gap, and its contact, penetration or touch, in a report
+/// without links (which allocates nothing).
 fn detect_tip(
     hand: &Hand,
     frames: &HandFrames,
     object: &Object,
     opts: &ContactOptions,
     fi: usize,
-) -> (Real, Option<Contact>, Option<LinkHit>) {
-    // A report without links allocates nothing.
+) -> FingerReport {
     let mut r = FingerReport::default();
     detect_tip_into(hand, frames, object, opts, fi, &mut r);
-    (r.tip_gap, r.contact, r.tip_penetration.or(r.tip_touch))
+    r
 }
 
 /// [`detect_tip`] written into `report`'s pad fields in place (most pads are free: two
@@ -170,6 +170,7 @@ fn detect_tip_into(
             gap,
         });
     } else if gap <= tol && !opts.pad_facing.is_none_or(faces) {
+        // Its back touches: a touch, not a contact.
         report.tip_touch = Some(LinkHit {
             link: LinkId::Fingertip { finger: fi },
             gap,
@@ -414,15 +415,11 @@ pub fn detect_fingertips_into(
     out.penetrations.clear();
     out.link_contacts.clear();
     for fi in 0..hand.fingers().len() {
-        let (gap, contact, hit) = detect_tip(hand, frames, object, opts, fi);
-        out.fingertip_gaps.push(gap);
-        out.contacts.extend(contact);
-        // A penetration, or a fingertip whose back touches.
-        match hit {
-            Some(h) if h.gap < -opts.tolerance => out.penetrations.push(h),
-            Some(h) => out.link_contacts.push(h),
-            None => {}
-        }
+        let r = detect_tip(hand, frames, object, opts, fi);
+        out.fingertip_gaps.push(r.tip_gap);
+        out.contacts.extend(r.contact);
+        out.penetrations.extend(r.tip_penetration);
+        out.link_contacts.extend(r.tip_touch);
     }
 }
 
